@@ -1,0 +1,3 @@
+find_package(CLI11 REQUIRED)
+add_executable(dmc main.cpp commands.cpp)
+target_link_libraries(dmc PRIVATE dmc_gltf CLI11::CLI11)

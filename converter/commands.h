@@ -1,0 +1,42 @@
+// The dmc subcommands, one function each; main.cpp only parses arguments.
+#pragma once
+
+#include <string>
+
+#include "dmc/dmc_decode.h"
+
+namespace dmc {
+namespace cli {
+
+struct EncodeArgs {
+  std::string input, output;
+  double error_pct = 0.05;
+  double bits = 0;
+  unsigned basis = 0;
+  std::string strategy = "s2", cost = "entropy";
+  double basis_precision = 1.0;
+  int threads = 0;
+  bool json = false, quiet = false;
+  bool error_given = false, fixed = false;
+};
+int run_encode(const EncodeArgs& a);
+
+struct DecodeArgs {
+  std::string input, output;
+};
+int run_decode(const DecodeArgs& a);
+
+struct CompareArgs {
+  std::string original, candidate;
+  bool json = false;
+};
+int run_compare(const CompareArgs& a);
+
+struct InfoArgs {
+  std::string file;
+  bool json = false;
+};
+int run_info(const InfoArgs& a);
+
+}  // namespace cli
+}  // namespace dmc

@@ -1,0 +1,89 @@
+// dmc: command-line converter for compressed glTF morph-target animations.
+//
+//   dmc encode IN -o OUT [--error PCT | --bits K --basis N] [--strategy s2] [--cost entropy]
+//   dmc decode IN -o OUT
+//   dmc compare ORIGINAL CANDIDATE [--json]
+//   dmc info FILE [--json]
+//
+// Exit status 0 on success, 1 on a failed operation, 2 on a usage error; every
+// failure prints one line naming the problem and leaves no output file.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"dmc: compress glTF morph-target animations (trajectory PCA + optimised traversal)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("dmc ") + DMC_VERSION_STRING + " (bitstream " +
+                                        std::to_string(DMC_BITSTREAM_MAJOR) + "." +
+                                        std::to_string(DMC_BITSTREAM_MINOR) + ")");
+
+  dmc::cli::EncodeArgs enc;
+  CLI::App* e = app.add_subcommand("encode", "compress the morph targets of a glTF/GLB file");
+  e->add_option("input", enc.input, "input .glb or .gltf")->required()->check(CLI::ExistingFile);
+  e->add_option("-o,--output", enc.output, "output .glb")->required();
+  CLI::Option* err_opt =
+      e->add_option("--error", enc.error_pct, "KG error target in percent (default 0.05)");
+  CLI::Option* bits_opt = e->add_option("--bits", enc.bits, "quantisation k: Q = E(l) / 2^k");
+  CLI::Option* basis_opt = e->add_option("--basis", enc.basis, "number of PCA components N");
+  bits_opt->needs(basis_opt);
+  basis_opt->needs(bits_opt);
+  err_opt->excludes(bits_opt)->excludes(basis_opt);
+  e->add_option("--strategy", enc.strategy, "gate selection: s0, s1, s2 (default) or s3")
+      ->check(CLI::IsMember({"s0", "s1", "s2", "s3"}));
+  e->add_option("--cost", enc.cost, "gate cost: length (K_l) or entropy (K_e, default)")
+      ->check(CLI::IsMember({"length", "entropy"}));
+  e->add_option("--basis-precision", enc.basis_precision,
+                "scale of basis/average steps relative to the balance point (default 1)");
+  e->add_option("--threads", enc.threads, "worker threads (default: all cores)");
+  e->add_flag("--json", enc.json, "print the result as JSON");
+  e->add_flag("-q,--quiet", enc.quiet, "print nothing on success");
+
+  dmc::cli::DecodeArgs dec;
+  CLI::App* d = app.add_subcommand("decode", "expand dmc streams into a plain glTF/GLB");
+  d->add_option("input", dec.input, "input .glb")->required()->check(CLI::ExistingFile);
+  d->add_option("-o,--output", dec.output, "output .glb or .gltf")->required();
+
+  dmc::cli::CompareArgs cmp;
+  CLI::App* c = app.add_subcommand("compare", "error and size of a candidate against the original");
+  c->add_option("original", cmp.original, "original file")->required()->check(CLI::ExistingFile);
+  c->add_option("candidate", cmp.candidate, "compressed or decoded file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  c->add_flag("--json", cmp.json, "print one JSON object");
+
+  dmc::cli::InfoArgs inf;
+  CLI::App* i = app.add_subcommand("info", "describe the dmc streams of a file");
+  i->add_option("file", inf.file, "a .glb with dmc streams")->required()->check(CLI::ExistingFile);
+  i->add_flag("--json", inf.json, "print one JSON object");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& ex) {
+    return app.exit(ex);
+  } catch (const CLI::CallForAllHelp& ex) {
+    return app.exit(ex);
+  } catch (const CLI::CallForVersion& ex) {
+    return app.exit(ex);
+  } catch (const CLI::ParseError& ex) {
+    std::fprintf(stderr, "dmc: %s (see dmc --help)\n", ex.what());
+    return 2;
+  }
+  enc.error_given = err_opt->count() > 0;
+  enc.fixed = bits_opt->count() > 0;
+
+  try {
+    if (*e) return dmc::cli::run_encode(enc);
+    if (*d) return dmc::cli::run_decode(dec);
+    if (*c) return dmc::cli::run_compare(cmp);
+    if (*i) return dmc::cli::run_info(inf);
+  } catch (const std::exception& ex) {
+    std::fprintf(stderr, "dmc: error: malformed input: %s\n", ex.what());
+    return 1;
+  }
+  return 2;
+}

@@ -1,0 +1,82 @@
+// dmc encoder: one mesh primitive's morph-target animation into a dmc stream.
+// C++17; the decoder (dmc_decode.h) does not need this header.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dmc/dmc_decode.h"
+
+namespace dmc {
+
+struct Status {
+  bool ok = true;
+  std::string message;
+  static Status Ok() { return {}; }
+  static Status Error(std::string m) { return {false, std::move(m)}; }
+};
+
+// One primitive: V vertices, a triangle list and T >= 1 targets. Frames are
+// the base and base + target k, so F = T + 1.
+struct MorphPrimitive {
+  uint32_t vertex_count = 0;
+  std::vector<uint32_t> indices;  // 3 per triangle
+  std::vector<float> base;        // V x 3, the original base positions
+  std::vector<float> targets;     // T x V x 3, displacements from base
+  // The base positions a loader will see (for example after Draco); empty
+  // means exactly |base|. Targets are coded relative to this base, and its
+  // error counts toward the error of frame 0.
+  std::vector<float> decoded_base;
+
+  uint32_t target_count() const {
+    return vertex_count ? uint32_t(targets.size() / (3 * size_t(vertex_count))) : 0;
+  }
+};
+
+enum class RateMode { kErrorTarget, kFixed };
+
+struct EncodeOptions {
+  RateMode mode = RateMode::kErrorTarget;
+  double error_pct = 0.05;   // KG error target (Eq. 16), percent
+  double quant_bits = 6.0;   // k of Q = E(l) / 2^k, for kFixed
+  uint32_t basis_size = 16;  // N, for kFixed
+  uint8_t strategy = 2;      // 0..3: S0..S3
+  uint8_t cost = 1;          // 0: K_l, 1: K_e
+  // Scale of the basis and average quantisation steps relative to the
+  // rate-distortion balance point (1 = equal slopes).
+  double basis_precision = 1.0;
+  int threads = 0;  // 0: all cores
+};
+
+struct EncodeStats {
+  uint32_t vertex_count = 0, target_count = 0, basis_size = 0;
+  double quant_bits = 0;
+  double kg_error_pct = 0;  // error the decoder delivers, every frame incl. base
+  double max_error = 0;     // largest vertex distance over all frames
+  uint64_t section_bytes[DMC_SECTION_COUNT] = {0, 0, 0, 0, 0};
+  uint64_t stream_bytes = 0;
+  double seconds_pca = 0, seconds_search = 0, seconds_final = 0;
+  uint32_t candidates_tried = 0;
+};
+
+// Encodes |prim|. On success |stream| holds a complete dmc stream that
+// dmc_decode reproduces exactly as |stats| describes.
+Status encode_morph(const MorphPrimitive& prim, const EncodeOptions& options,
+                    std::vector<uint8_t>* stream, EncodeStats* stats);
+
+// Error between the original frames (base, base + targets) and decoded ones
+// (decoded_base, decoded_base + decoded_targets), every frame included.
+struct FrameError {
+  double err_sq = 0;     // ||B - B_decoded||_F^2
+  double energy_sq = 0;  // ||B - B~||_F^2, B~ the per-frame, per-axis means
+  double max_error = 0;  // largest vertex distance
+  // KG error (paper Eq. 16) in percent.
+  double kg_pct() const;
+  void add(const FrameError& o);
+};
+FrameError frame_error(uint32_t vertex_count, uint32_t target_count, const float* base,
+                       const float* targets, const float* decoded_base,
+                       const float* decoded_targets);
+
+}  // namespace dmc

@@ -1,0 +1,107 @@
+#include "stream_header.h"
+
+#include <cstring>
+
+#include "byte_io.h"
+#include "format.h"
+
+namespace dmc {
+
+namespace {
+
+ParseResult fail(dmc_result code, const char* detail) { return {code, detail}; }
+
+// A section holding |decisions| coded binary decisions must have bytes for
+// them at the models' highest certainty.
+bool holds(uint64_t section_bytes, uint64_t decisions) {
+  return decisions <= kMaxDecisionsPerByte * (section_bytes + kCoderSlackBytes);
+}
+
+}  // namespace
+
+ParseResult parse_header(const uint8_t* data, size_t size, const dmc_limits& lim,
+                         StreamHeader* h) {
+  if (size < 4) return fail(DMC_ERR_TRUNCATED, "stream shorter than its magic");
+  if (std::memcmp(data, kMagic, 4) != 0) return fail(DMC_ERR_BAD_MAGIC, "magic is not 'DMCF'");
+  if (size < kFixedHeaderBytes) return fail(DMC_ERR_TRUNCATED, "stream shorter than its header");
+  ByteReader r(data + 4, size - 4);
+  h->major = r.u8();
+  h->minor = r.u8();
+  if (h->major != kMajor) return fail(DMC_ERR_UNSUPPORTED_VERSION, "unknown major version");
+  h->flags = r.u8();
+  h->strategy = r.u8();
+  h->cost = r.u8();
+  h->predictor = r.u8();
+  h->quant_bits_q8 = int16_t(r.u16());
+  h->connectivity_hash = r.u32();
+  if (h->flags != 0) return fail(DMC_ERR_CORRUPT, "reserved header flags are set");
+  if (h->strategy > kS3) return fail(DMC_ERR_CORRUPT, "unknown gate strategy");
+  if (h->cost > kCostEntropy) return fail(DMC_ERR_CORRUPT, "unknown gate cost");
+  if (h->predictor != kPredParallelogram)
+    return fail(DMC_ERR_UNSUPPORTED_VERSION, "predictor unknown to this decoder");
+  h->vertex_count = r.varint();
+  h->triangle_count = r.varint();
+  h->target_count = r.varint();
+  h->basis_size = r.varint();
+  for (uint32_t& s : h->section_size) s = r.varint();
+  if (!r.ok()) return fail(DMC_ERR_TRUNCATED, "header ends inside its counts");
+  h->header_bytes = size_t(r.cursor() - data);
+
+  const uint64_t V = h->vertex_count, M = h->triangle_count, T = h->target_count,
+                 N = h->basis_size;
+  if (V > lim.max_vertices) return fail(DMC_ERR_LIMIT, "vertex count above limit");
+  if (M > lim.max_triangles) return fail(DMC_ERR_LIMIT, "triangle count above limit");
+  if (T > lim.max_targets) return fail(DMC_ERR_LIMIT, "target count above limit");
+  if (N > lim.max_basis_size) return fail(DMC_ERR_LIMIT, "basis size above limit");
+  if (T == 0) return fail(DMC_ERR_CORRUPT, "stream has no targets");
+  if (N > 3 * T) return fail(DMC_ERR_CORRUPT, "basis size exceeds 3 x targets");
+  if (V == 0 && N > 0) return fail(DMC_ERR_CORRUPT, "basis without vertices");
+  if (V * T * 12 > lim.max_output_bytes) return fail(DMC_ERR_LIMIT, "output size above limit");
+  if (V * 3 * T * N > lim.max_work_per_byte * uint64_t(size))
+    return fail(DMC_ERR_LIMIT, "reconstruction work too large for the stream size");
+
+  uint64_t total = 0;
+  for (uint32_t s : h->section_size) total += s;
+  uint64_t rest = size - h->header_bytes;
+  if (total > rest) return fail(DMC_ERR_TRUNCATED, "sections extend past the end of the stream");
+  if (total < rest) return fail(DMC_ERR_TRAILING_DATA, "bytes after the last section");
+
+  const uint32_t* sz = h->section_size;
+  if (sz[kAverage] < 5) return fail(DMC_ERR_CORRUPT, "average section too short");
+  if (!holds(sz[kAverage] - 5, 3 * T))
+    return fail(DMC_ERR_CORRUPT, "average section too short for its values");
+  if (N == 0) {
+    if (sz[kBasis] || sz[kFlags] || sz[kResiduals])
+      return fail(DMC_ERR_CORRUPT, "sections present without a basis");
+    return {DMC_OK, nullptr};
+  }
+  if (sz[kBasis] < 5 * N) return fail(DMC_ERR_CORRUPT, "basis section too short");
+  if (!holds(sz[kBasis] - 5 * N, 3 * T * N))
+    return fail(DMC_ERR_CORRUPT, "basis section too short for its values");
+  if (!holds(sz[kResiduals], V * N))
+    return fail(DMC_ERR_CORRUPT, "residual section too short for its values");
+  if (h->strategy == kS0 && sz[kFlags] != 0)
+    return fail(DMC_ERR_CORRUPT, "flags present for the fixed traversal");
+  if (h->strategy != kS0 && sz[kFlags] == 0)
+    return fail(DMC_ERR_CORRUPT, "flags missing for an optimised traversal");
+  return {DMC_OK, nullptr};
+}
+
+void write_header(const StreamHeader& h, std::vector<uint8_t>& out) {
+  out.insert(out.end(), kMagic, kMagic + 4);
+  put_u8(out, h.major);
+  put_u8(out, h.minor);
+  put_u8(out, h.flags);
+  put_u8(out, h.strategy);
+  put_u8(out, h.cost);
+  put_u8(out, h.predictor);
+  put_u16(out, uint16_t(h.quant_bits_q8));
+  put_u32(out, h.connectivity_hash);
+  put_varint(out, h.vertex_count);
+  put_varint(out, h.triangle_count);
+  put_varint(out, h.target_count);
+  put_varint(out, h.basis_size);
+  for (uint32_t s : h.section_size) put_varint(out, s);
+}
+
+}  // namespace dmc

@@ -1,0 +1,79 @@
+#include "basis_coder.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "../common/byte_io.h"
+#include "../common/format.h"
+#include "../common/temporal_coder.h"
+
+namespace dmc {
+
+namespace {
+
+int32_t quantise(double value, double step) {
+  double q = std::nearbyint(value / step);
+  double cap = double(kMaxCodedMagnitude);
+  return int32_t(std::max(-cap, std::min(cap, q)));
+}
+
+// The cheapest temporal predictor order for one channel set.
+int best_order(const std::vector<int32_t>& values) {
+  int best = 0;
+  double best_bits = 0;
+  for (int order = 0; order <= kMaxTemporalOrder; ++order) {
+    BitCost cost;
+    TemporalModels models;
+    encode_temporal(cost, models, values.data(), uint32_t(values.size()), order);
+    if (order == 0 || cost.bits() < best_bits) {
+      best = order;
+      best_bits = cost.bits();
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+CodedBasis code_basis(const Pca& pca, uint32_t n, double q, double average_step,
+                      const std::vector<double>& basis_steps) {
+  const uint32_t D = pca.dim;
+  CodedBasis out;
+  out.basis_size = n;
+
+  std::vector<int32_t> ints(D);
+  float avg_step = float(average_step);
+  for (uint32_t r = 0; r < D; ++r) ints[r] = quantise(pca.mean[r], double(avg_step));
+  int order = best_order(ints);
+  put_f32(out.average_section, avg_step);
+  put_u8(out.average_section, uint8_t(order));
+  {
+    RangeEncoder enc(&out.average_section);
+    TemporalModels models;
+    encode_temporal(enc, models, ints.data(), D, order);
+    enc.finish();
+  }
+  out.average.resize(D);
+  for (uint32_t r = 0; r < D; ++r) out.average[r] = float(ints[r]) * avg_step;
+
+  if (n == 0) return out;
+  std::vector<std::vector<int32_t>> comp(n, std::vector<int32_t>(D));
+  out.basis.resize(size_t(D) * n);
+  for (uint32_t j = 0; j < n; ++j) {
+    float step = float(basis_steps[j] * q);
+    for (uint32_t r = 0; r < D; ++r) comp[j][r] = quantise(pca.vectors(r, j) * q, double(step));
+    put_f32(out.basis_section, step);
+    put_u8(out.basis_section, uint8_t(best_order(comp[j])));
+    for (uint32_t r = 0; r < D; ++r) out.basis[size_t(r) * n + j] = float(comp[j][r]) * step;
+  }
+  RangeEncoder enc(&out.basis_section);
+  for (uint32_t j = 0; j < n; ++j) {
+    TemporalModels models;
+    int ord = out.basis_section[5 * j + 4];
+    encode_temporal(enc, models, comp[j].data(), D, ord);
+  }
+  enc.finish();
+  return out;
+}
+
+}  // namespace dmc

@@ -1,0 +1,369 @@
+#include "document.h"
+
+#include <sys/stat.h>
+#include <tiny_gltf.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <sstream>
+
+namespace dmc {
+namespace gltf {
+
+namespace {
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  if (s.size() < suffix.size()) return false;
+  for (size_t i = 0; i < suffix.size(); ++i)
+    if (std::tolower(static_cast<unsigned char>(s[s.size() - suffix.size() + i])) != suffix[i])
+      return false;
+  return true;
+}
+
+Status read_file(const std::string& path, std::vector<uint8_t>* out) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return Status::Error("cannot open '" + path + "'");
+  f.seekg(0, std::ios::end);
+  std::streamoff n = f.tellg();
+  if (n < 0) return Status::Error("cannot read '" + path + "'");
+  f.seekg(0);
+  out->resize(size_t(n));
+  if (n > 0 && !f.read(reinterpret_cast<char*>(out->data()), n))
+    return Status::Error("cannot read '" + path + "'");
+  return Status::Ok();
+}
+
+uint32_t le32(const uint8_t* p) {
+  return uint32_t(p[0]) | (uint32_t(p[1]) << 8) | (uint32_t(p[2]) << 16) | (uint32_t(p[3]) << 24);
+}
+
+// The JSON text of a GLB or .gltf file, with GLB container checks.
+Status json_text(const std::vector<uint8_t>& file, bool* glb, std::string* text) {
+  *glb = file.size() >= 4 && std::memcmp(file.data(), "glTF", 4) == 0;
+  if (!*glb) {
+    text->assign(file.begin(), file.end());
+    return Status::Ok();
+  }
+  if (file.size() < 20) return Status::Error("truncated GLB header");
+  uint64_t length = le32(&file[8]);
+  if (le32(&file[4]) != 2) return Status::Error("GLB version is not 2");
+  if (length > file.size()) return Status::Error("truncated GLB: header says " +
+                                                 std::to_string(length) + " bytes, file has " +
+                                                 std::to_string(file.size()));
+  uint64_t chunk = le32(&file[12]);
+  if (le32(&file[16]) != 0x4E4F534Au) return Status::Error("GLB first chunk is not JSON");
+  if (20 + chunk > length) return Status::Error("truncated GLB JSON chunk");
+  text->assign(file.begin() + 20, file.begin() + 20 + chunk);
+  return Status::Ok();
+}
+
+struct ImageSink {
+  Document* doc;
+};
+
+// Keeps image bytes as they are: dmc never decodes or re-encodes textures.
+bool keep_image_bytes(tinygltf::Image* image, const int index, std::string*, std::string*, int, int,
+                      const unsigned char* bytes, int size, void* user) {
+  auto* sink = static_cast<ImageSink*>(user);
+  if (image->bufferView < 0 && bytes && size > 0) {
+    sink->doc->uri_images[index].assign(bytes, bytes + size);
+    sink->doc->uri_image_mime[index] = image->mimeType;
+  }
+  image->as_is = true;
+  return true;
+}
+
+std::string mime_from_uri(const std::string& uri) {
+  if (uri.rfind("data:", 0) == 0) {
+    size_t semi = uri.find(';');
+    if (semi != std::string::npos) return uri.substr(5, semi - 5);
+  }
+  if (ends_with(uri, ".png")) return "image/png";
+  if (ends_with(uri, ".jpg") || ends_with(uri, ".jpeg")) return "image/jpeg";
+  if (ends_with(uri, ".ktx2")) return "image/ktx2";
+  if (ends_with(uri, ".webp")) return "image/webp";
+  return "application/octet-stream";
+}
+
+// Visits every integer reference to a bufferView in the document.
+void for_each_view_ref(Json& root, const std::function<void(Json&)>& f) {
+  auto visit = [&](Json& obj, const char* key) {
+    if (obj.is_object() && obj.contains(key) && obj[key].is_number_integer()) f(obj[key]);
+  };
+  if (root.contains("accessors") && root["accessors"].is_array())
+    for (Json& a : root["accessors"]) {
+      visit(a, "bufferView");
+      if (a.is_object() && a.contains("sparse") && a["sparse"].is_object()) {
+        Json& sp = a["sparse"];
+        if (sp.contains("indices")) visit(sp["indices"], "bufferView");
+        if (sp.contains("values")) visit(sp["values"], "bufferView");
+      }
+    }
+  if (root.contains("images") && root["images"].is_array())
+    for (Json& im : root["images"]) visit(im, "bufferView");
+  // Extensions (KHR_draco_mesh_compression, ours, and others alike) name
+  // their data by a "bufferView" key.
+  std::function<void(Json&, bool)> walk = [&](Json& j, bool in_ext) {
+    if (j.is_object()) {
+      for (auto it = j.begin(); it != j.end(); ++it) {
+        if (in_ext && it.key() == "bufferView" && it->is_number_integer()) f(*it);
+        else walk(*it, in_ext || it.key() == "extensions");
+      }
+    } else if (j.is_array()) {
+      for (Json& e : j) walk(e, in_ext);
+    }
+  };
+  walk(root, false);
+}
+
+std::string base64(const std::vector<uint8_t>& in) {
+  static const char* tbl = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((in.size() + 2) / 3 * 4);
+  for (size_t i = 0; i < in.size(); i += 3) {
+    uint32_t n = uint32_t(in[i]) << 16;
+    if (i + 1 < in.size()) n |= uint32_t(in[i + 1]) << 8;
+    if (i + 2 < in.size()) n |= in[i + 2];
+    out += tbl[(n >> 18) & 63];
+    out += tbl[(n >> 12) & 63];
+    out += i + 1 < in.size() ? tbl[(n >> 6) & 63] : '=';
+    out += i + 2 < in.size() ? tbl[n & 63] : '=';
+  }
+  return out;
+}
+
+}  // namespace
+
+const Json& member(const Json& obj, const char* key) {
+  static const Json empty = Json::array();
+  if (!obj.is_object()) return empty;
+  auto it = obj.find(key);
+  return it == obj.end() ? empty : *it;
+}
+
+Status load_document(const std::string& path, Document* doc) {
+  std::vector<uint8_t> file;
+  Status st = read_file(path, &file);
+  if (!st.ok) return st;
+  doc->file_bytes = file.size();
+  std::string text;
+  st = json_text(file, &doc->from_glb, &text);
+  if (!st.ok) return Status::Error(path + ": " + st.message);
+  doc->json = Json::parse(text, nullptr, false);
+  if (doc->json.is_discarded() || !doc->json.is_object())
+    return Status::Error(path + ": invalid JSON");
+
+  tinygltf::TinyGLTF loader;
+  ImageSink sink{doc};
+  loader.SetImageLoader(keep_image_bytes, &sink);
+  tinygltf::Model model;
+  std::string err, warn;
+  size_t slash = path.find_last_of('/');
+  std::string dir = slash == std::string::npos ? "." : path.substr(0, slash);
+  bool ok = doc->from_glb
+                ? loader.LoadBinaryFromMemory(&model, &err, &warn, file.data(),
+                                              unsigned(file.size()), dir)
+                : loader.LoadASCIIFromString(&model, &err, &warn, text.data(),
+                                             unsigned(text.size()), dir);
+  if (!ok) {
+    while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
+    for (char& c : err)
+      if (c == '\n') c = ' ';
+    return Status::Error(path + ": " + (err.empty() ? "cannot parse glTF" : err));
+  }
+  doc->buffers.clear();
+  for (auto& b : model.buffers) doc->buffers.push_back(std::move(b.data));
+  for (auto& kv : doc->uri_images)
+    if (doc->uri_image_mime[kv.first].empty() && doc->json["images"][kv.first].contains("uri"))
+      doc->uri_image_mime[kv.first] = mime_from_uri(doc->json["images"][kv.first]["uri"].get<std::string>());
+  return Status::Ok();
+}
+
+Status buffer_view_bytes(const Document& doc, int index, const uint8_t** data, size_t* size) {
+  const Json& views = member(doc.json, "bufferViews");
+  if (index < 0 || size_t(index) >= views.size()) return Status::Error("bufferView index out of range");
+  const Json& v = views[size_t(index)];
+  if (!v.is_object() || !v.contains("buffer") || !v["buffer"].is_number_integer())
+    return Status::Error("bufferView " + std::to_string(index) + " has no buffer");
+  int64_t b = v["buffer"].get<int64_t>();
+  int64_t off = v.value("byteOffset", int64_t(0));
+  int64_t len = v.value("byteLength", int64_t(-1));
+  if (b < 0 || size_t(b) >= doc.buffers.size())
+    return Status::Error("bufferView " + std::to_string(index) + " names a missing buffer");
+  const std::vector<uint8_t>& buf = doc.buffers[size_t(b)];
+  if (off < 0 || len < 0 || uint64_t(off) + uint64_t(len) > buf.size())
+    return Status::Error("bufferView " + std::to_string(index) + " lies outside its buffer");
+  *data = buf.data() + off;
+  *size = size_t(len);
+  return Status::Ok();
+}
+
+int add_buffer_view(Document* doc, const std::vector<uint8_t>& bytes) {
+  Json& root = doc->json;
+  if (!root.contains("buffers")) root["buffers"] = Json::array();
+  if (!root.contains("bufferViews")) root["bufferViews"] = Json::array();
+  int buffer = int(doc->buffers.size());
+  doc->buffers.push_back(bytes);
+  root["buffers"].push_back({{"byteLength", bytes.size()}});
+  root["bufferViews"].push_back({{"buffer", buffer}, {"byteLength", bytes.size()}});
+  return int(root["bufferViews"].size()) - 1;
+}
+
+void declare_extension(Json* root, const std::string& name, bool required) {
+  auto add = [&](const char* key) {
+    Json& list = (*root)[key];
+    if (!list.is_array()) list = Json::array();
+    for (const Json& e : list)
+      if (e == name) return;
+    list.push_back(name);
+  };
+  add("extensionsUsed");
+  if (required) add("extensionsRequired");
+}
+
+void drop_extension_if_unused(Json* root, const std::string& name) {
+  bool used = false;
+  std::function<void(const Json&)> walk = [&](const Json& j) {
+    if (used) return;
+    if (j.is_object()) {
+      auto ext = j.find("extensions");
+      if (ext != j.end() && ext->is_object() && ext->contains(name)) used = true;
+      for (const Json& v : j) walk(v);
+    } else if (j.is_array()) {
+      for (const Json& v : j) walk(v);
+    }
+  };
+  walk(*root);
+  if (used) return;
+  for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
+    if (!root->contains(key)) continue;
+    Json kept = Json::array();
+    for (const Json& e : (*root)[key])
+      if (e != name) kept.push_back(e);
+    if (kept.empty()) root->erase(key);
+    else (*root)[key] = kept;
+  }
+}
+
+Status serialise_document(const Document& doc, bool glb, std::vector<uint8_t>* out) {
+  Json root = doc.json;
+  const size_t nviews = root.contains("bufferViews") ? root["bufferViews"].size() : 0;
+  std::set<int64_t> used;
+  for_each_view_ref(root, [&](Json& ref) { used.insert(ref.get<int64_t>()); });
+  for (int64_t u : used)
+    if (u < 0 || size_t(u) >= nviews) return Status::Error("bufferView reference out of range");
+
+  std::vector<uint8_t> bin;
+  Json views = Json::array();
+  std::vector<int64_t> remap(nviews, -1);
+  auto append = [&](const uint8_t* data, size_t size) {
+    while (bin.size() % 4) bin.push_back(0);
+    size_t offset = bin.size();
+    bin.insert(bin.end(), data, data + size);
+    return offset;
+  };
+  for (size_t i = 0; i < nviews; ++i) {
+    if (!used.count(int64_t(i))) continue;
+    const uint8_t* data;
+    size_t size;
+    Status st = buffer_view_bytes(doc, int(i), &data, &size);
+    if (!st.ok) return st;
+    Json v = root["bufferViews"][i];
+    v["buffer"] = 0;
+    v["byteOffset"] = append(data, size);
+    remap[i] = int64_t(views.size());
+    views.push_back(v);
+  }
+  for_each_view_ref(root, [&](Json& ref) { ref = remap[size_t(ref.get<int64_t>())]; });
+  for (const auto& kv : doc.uri_images) {
+    Json& im = root["images"][size_t(kv.first)];
+    size_t offset = append(kv.second.data(), kv.second.size());
+    views.push_back({{"buffer", 0}, {"byteOffset", offset}, {"byteLength", kv.second.size()}});
+    im.erase("uri");
+    im["bufferView"] = views.size() - 1;
+    im["mimeType"] = doc.uri_image_mime.count(kv.first) ? doc.uri_image_mime.at(kv.first)
+                                                        : std::string("application/octet-stream");
+  }
+  while (bin.size() % 4) bin.push_back(0);
+  if (views.empty()) {
+    root.erase("bufferViews");
+    root.erase("buffers");
+  } else {
+    root["bufferViews"] = views;
+    Json buffer = {{"byteLength", bin.size()}};
+    if (!glb) buffer["uri"] = "data:application/octet-stream;base64," + base64(bin);
+    root["buffers"] = Json::array({buffer});
+  }
+  std::string text = root.dump();
+  out->clear();
+  if (!glb) {
+    out->assign(text.begin(), text.end());
+    return Status::Ok();
+  }
+  while (text.size() % 4) text.push_back(' ');
+  uint64_t total = 12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size());
+  if (total > 0xFFFFFFFFull) return Status::Error("output larger than the 4 GB a GLB can hold");
+  auto u32 = [&](uint32_t v) {
+    for (int i = 0; i < 4; ++i) out->push_back(uint8_t(v >> (8 * i)));
+  };
+  out->insert(out->end(), {'g', 'l', 'T', 'F'});
+  u32(2);
+  u32(uint32_t(total));
+  u32(uint32_t(text.size()));
+  u32(0x4E4F534Au);
+  out->insert(out->end(), text.begin(), text.end());
+  if (!bin.empty()) {
+    u32(uint32_t(bin.size()));
+    u32(0x004E4942u);
+    out->insert(out->end(), bin.begin(), bin.end());
+  }
+  return Status::Ok();
+}
+
+Status write_file_atomic(const std::string& path, const std::vector<uint8_t>& bytes) {
+  std::string tmpl = path + ".tmp.XXXXXX";
+  std::vector<char> name(tmpl.begin(), tmpl.end());
+  name.push_back('\0');
+  int fd = mkstemp(name.data());
+  if (fd < 0) return Status::Error("cannot create a file next to '" + path + "'");
+  // mkstemp makes the file private; give it the permissions a plain create would.
+  static const mode_t mask = [] {
+    mode_t m = umask(0);
+    umask(m);
+    return m;
+  }();
+  fchmod(fd, 0666 & ~mask);
+  size_t done = 0;
+  while (done < bytes.size()) {
+    ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n <= 0) {
+      ::close(fd);
+      ::unlink(name.data());
+      return Status::Error("cannot write '" + path + "'");
+    }
+    done += size_t(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    ::unlink(name.data());
+    return Status::Error("cannot write '" + path + "'");
+  }
+  if (std::rename(name.data(), path.c_str()) != 0) {
+    ::unlink(name.data());
+    return Status::Error("cannot create '" + path + "'");
+  }
+  return Status::Ok();
+}
+
+Status save_document(const Document& doc, const std::string& path) {
+  std::vector<uint8_t> bytes;
+  Status st = serialise_document(doc, !ends_with(path, ".gltf"), &bytes);
+  if (!st.ok) return st;
+  return write_file_atomic(path, bytes);
+}
+
+}  // namespace gltf
+}  // namespace dmc
