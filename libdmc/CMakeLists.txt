@@ -1,5 +1,6 @@
 # The decoder: dependency-free, no exceptions, embeddable (and built to WASM).
 add_library(dmc_decoder STATIC
+  src/common/crc32.cpp
   src/common/mesh_adjacency.cpp
   src/common/reconstruct.cpp
   src/common/stream_header.cpp

@@ -1,1 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+set(DMC_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Directory with the standard datasets (tests using it skip when absent)")
+
+add_executable(dmc_tests
+  unit/range_coder_test.cpp
+  unit/pca_test.cpp
+  unit/codec_test.cpp
+  unit/topology_test.cpp
+  unit/stream_test.cpp
+  unit/gltf_test.cpp
+  unit/dataset_test.cpp)
+target_include_directories(dmc_tests PRIVATE ${CMAKE_SOURCE_DIR}/libdmc/src ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(dmc_tests PRIVATE dmc_gltf GTest::gtest_main)
+target_compile_definitions(dmc_tests PRIVATE
+  DMC_SAMPLES_DIR="${CMAKE_SOURCE_DIR}/samples"
+  DMC_SHARED_DATA_DIR="${DMC_SHARED_DATA}"
+  DMC_CLI="$<TARGET_FILE:dmc>")
+add_dependencies(dmc_tests dmc)
+gtest_discover_tests(dmc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

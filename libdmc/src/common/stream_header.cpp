@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "byte_io.h"
+#include "crc32.h"
 #include "format.h"
 
 namespace dmc {
@@ -34,6 +35,7 @@ ParseResult parse_header(const uint8_t* data, size_t size, const dmc_limits& lim
   h->predictor = r.u8();
   h->quant_bits_q8 = int16_t(r.u16());
   h->connectivity_hash = r.u32();
+  h->crc = r.u32();
   if (h->flags != 0) return fail(DMC_ERR_CORRUPT, "reserved header flags are set");
   if (h->strategy > kS3) return fail(DMC_ERR_CORRUPT, "unknown gate strategy");
   if (h->cost > kCostEntropy) return fail(DMC_ERR_CORRUPT, "unknown gate cost");
@@ -66,6 +68,11 @@ ParseResult parse_header(const uint8_t* data, size_t size, const dmc_limits& lim
   if (total > rest) return fail(DMC_ERR_TRUNCATED, "sections extend past the end of the stream");
   if (total < rest) return fail(DMC_ERR_TRAILING_DATA, "bytes after the last section");
 
+#ifndef DMC_FUZZING_SKIP_CRC
+  if (stream_crc(data, size, kCrcOffset) != h->crc)
+    return fail(DMC_ERR_CORRUPT, "checksum mismatch: the stream is damaged");
+#endif
+
   const uint32_t* sz = h->section_size;
   if (sz[kAverage] < 5) return fail(DMC_ERR_CORRUPT, "average section too short");
   if (!holds(sz[kAverage] - 5, 3 * T))
@@ -97,11 +104,21 @@ void write_header(const StreamHeader& h, std::vector<uint8_t>& out) {
   put_u8(out, h.predictor);
   put_u16(out, uint16_t(h.quant_bits_q8));
   put_u32(out, h.connectivity_hash);
+  put_u32(out, 0);
   put_varint(out, h.vertex_count);
   put_varint(out, h.triangle_count);
   put_varint(out, h.target_count);
   put_varint(out, h.basis_size);
   for (uint32_t s : h.section_size) put_varint(out, s);
+}
+
+}  // namespace dmc
+
+namespace dmc {
+
+void seal_stream(std::vector<uint8_t>& s) {
+  uint32_t c = stream_crc(s.data(), s.size(), kCrcOffset);
+  for (int i = 0; i < 4; ++i) s[kCrcOffset + i] = uint8_t(c >> (8 * i));
 }
 
 }  // namespace dmc

@@ -100,6 +100,17 @@ void set_up(const MorphPrimitive& p, int threads, Problem* pr) {
       }
     for (int a = 0; a < 3; ++a) pr->denom_sq += sq[a] - mean[a] * mean[a] / V;
   }
+  if (!(pr->denom_sq > 0)) {
+    // Every frame is a single point (one vertex, or all vertices together):
+    // Eq. 16 is undefined, so measure the error against the frames' energy
+    // about the origin instead.
+    for (uint32_t f = 0; f <= T; ++f)
+      for (size_t i = 0; i < size_t(V) * 3; ++i) {
+        double x = double(p.base[i]) + (f ? double(p.targets[size_t(f - 1) * V * 3 + i]) : 0.0);
+        pr->denom_sq += x * x;
+      }
+    if (!(pr->denom_sq > 0)) pr->denom_sq = 1;
+  }
   pr->indices = &p.indices;
   pr->hash = dmc_connectivity_hash(p.indices.data(), p.indices.size());
   uint32_t M = uint32_t(p.indices.size() / 3);

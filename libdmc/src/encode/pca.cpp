@@ -61,9 +61,13 @@ Pca compute_pca(const double* disp, uint32_t V, uint32_t T, int threads) {
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(G);
     Eigen::VectorXd lambda = es.eigenvalues();
     Eigen::MatrixXd U = S * es.eigenvectors();
+    // Directions with (numerically) no energy are noise, not orthogonal to
+    // the rest; they carry nothing, so they become zero vectors.
+    double top = std::max(0.0, lambda.maxCoeff());
     for (Eigen::Index i = 0; i < U.cols(); ++i) {
       double norm = U.col(i).norm();
-      if (norm > 1e-300) U.col(i) /= norm;
+      if (lambda(i) > 1e-12 * top && norm > 0) U.col(i) /= norm;
+      else U.col(i).setZero();
     }
     sort_descending(lambda, U, &pca);
   } else {

@@ -145,6 +145,7 @@ std::vector<uint8_t> write_stream(StreamPlan plan) {
   if (h.basis_size) out.insert(out.end(), b.basis_section.begin(), b.basis_section.end());
   out.insert(out.end(), flags.begin(), flags.end());
   out.insert(out.end(), residuals.begin(), residuals.end());
+  seal_stream(out);
   return out;
 }
 

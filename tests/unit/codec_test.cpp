@@ -1,0 +1,170 @@
+// Encode/decode round trips: requested error met (checked independently of
+// the encoder's own figure), every strategy and cost decodes, determinism.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "dmc/dmc_decode.h"
+#include "dmc/dmc_encode.h"
+#include "gltf/accessor.h"
+#include "gltf/document.h"
+#include "gltf/morph_file.h"
+#include "test_meshes.h"
+
+namespace dmc {
+namespace {
+
+MorphPrimitive load_sample(const std::string& name) {
+  gltf::Document doc;
+  Status st = gltf::load_document(std::string(DMC_SAMPLES_DIR) + "/" + name, &doc);
+  EXPECT_TRUE(st.ok) << st.message;
+  std::vector<gltf::MorphFrames> frames;
+  st = gltf::extract_frames(doc, &frames);
+  EXPECT_TRUE(st.ok) << st.message;
+  MorphPrimitive m;
+  if (frames.empty()) return m;
+  m.vertex_count = frames[0].vertex_count;
+  m.base = frames[0].base;
+  m.targets = frames[0].targets;
+  const gltf::Json& prim = doc.json["meshes"][0]["primitives"][0];
+  EXPECT_TRUE(gltf::primitive_triangles(doc, prim, m.vertex_count, &m.indices).ok);
+  return m;
+}
+
+std::vector<float> decode(const std::vector<uint8_t>& stream, const MorphPrimitive& m) {
+  dmc_info info;
+  EXPECT_EQ(dmc_read_info(stream.data(), stream.size(), nullptr, &info, nullptr), DMC_OK);
+  std::vector<float> out(info.output_floats);
+  dmc_decode_params p = {};
+  p.indices = m.indices.data();
+  p.index_count = m.indices.size();
+  p.targets = out.data();
+  p.target_floats = out.size();
+  dmc_result r = dmc_decode(stream.data(), stream.size(), &p);
+  EXPECT_EQ(r, DMC_OK) << (p.error_detail ? p.error_detail : "");
+  return out;
+}
+
+double independent_kg(const MorphPrimitive& m, const std::vector<float>& decoded) {
+  return frame_error(m.vertex_count, m.target_count(), m.base.data(), m.targets.data(), m.base.data(),
+                     decoded.data())
+      .kg_pct();
+}
+
+class SampleRoundTrip : public ::testing::TestWithParam<std::tuple<const char*, double>> {};
+
+TEST_P(SampleRoundTrip, MeetsRequestedError) {
+  auto [name, target] = GetParam();
+  MorphPrimitive m = load_sample(name);
+  ASSERT_GT(m.vertex_count, 0u);
+  EncodeOptions o;
+  o.error_pct = target;
+  std::vector<uint8_t> stream;
+  EncodeStats stats;
+  Status st = encode_morph(m, o, &stream, &stats);
+  ASSERT_TRUE(st.ok) << st.message;
+  std::vector<float> dec = decode(stream, m);
+  double kg = independent_kg(m, dec);
+  EXPECT_LE(kg, target);
+  EXPECT_NEAR(kg, stats.kg_error_pct, 1e-6 * target);
+  EXPECT_GT(kg, 0.5 * target);  // rate control spends its budget
+  EXPECT_EQ(stats.stream_bytes, stream.size());
+}
+
+INSTANTIATE_TEST_SUITE_P(Samples, SampleRoundTrip,
+                         ::testing::Combine(::testing::Values("wave-sheet.glb", "bending-tube.glb",
+                                                              "blob-moon.glb"),
+                                            ::testing::Values(0.5, 0.05, 0.005)));
+
+TEST(Codec, EveryStrategyAndCostDecodes) {
+  MorphPrimitive m = load_sample("blob-moon.glb");
+  for (uint8_t s = 0; s <= 3; ++s)
+    for (uint8_t c = 0; c <= 1; ++c) {
+      EncodeOptions o;
+      o.mode = RateMode::kFixed;
+      o.basis_size = 8;
+      o.quant_bits = 5;
+      o.strategy = s;
+      o.cost = c;
+      std::vector<uint8_t> stream;
+      EncodeStats stats;
+      ASSERT_TRUE(encode_morph(m, o, &stream, &stats).ok);
+      dmc_info info;
+      ASSERT_EQ(dmc_read_info(stream.data(), stream.size(), nullptr, &info, nullptr), DMC_OK);
+      EXPECT_EQ(info.strategy, s);
+      EXPECT_EQ(info.cost, c);
+      EXPECT_EQ(info.basis_size, 8u);
+      EXPECT_FLOAT_EQ(info.quant_bits, 5.0f);
+      EXPECT_EQ(info.section_bytes[DMC_SECTION_FLAGS] == 0, s == 0);
+      std::vector<float> dec = decode(stream, m);
+      EXPECT_NEAR(independent_kg(m, dec), stats.kg_error_pct, 1e-9);
+    }
+}
+
+TEST(Codec, OptimisedTraversalBeatsFixedOne) {
+  MorphPrimitive m = load_sample("bending-tube.glb");
+  auto feature_bytes = [&](uint8_t strategy) {
+    EncodeOptions o;
+    o.mode = RateMode::kFixed;
+    o.basis_size = 10;
+    o.quant_bits = 6;
+    o.strategy = strategy;
+    std::vector<uint8_t> stream;
+    EncodeStats stats;
+    EXPECT_TRUE(encode_morph(m, o, &stream, &stats).ok);
+    return stats.section_bytes[DMC_SECTION_FLAGS] + stats.section_bytes[DMC_SECTION_RESIDUALS];
+  };
+  EXPECT_LT(feature_bytes(2), feature_bytes(0));
+}
+
+TEST(Codec, DeterministicEncodeAndDecode) {
+  MorphPrimitive m = load_sample("wave-sheet.glb");
+  EncodeOptions o;
+  o.error_pct = 0.02;
+  std::vector<uint8_t> a, b;
+  ASSERT_TRUE(encode_morph(m, o, &a, nullptr).ok);
+  o.threads = 1;
+  ASSERT_TRUE(encode_morph(m, o, &b, nullptr).ok);
+  EXPECT_EQ(a, b);  // thread count does not change the bytes
+  std::vector<float> d1 = decode(a, m), d2 = decode(a, m);
+  ASSERT_EQ(d1.size(), d2.size());
+  EXPECT_EQ(std::memcmp(d1.data(), d2.data(), d1.size() * 4), 0);
+}
+
+TEST(Codec, MoreBitsMeansLessError) {
+  MorphPrimitive m = test::wave_grid(16, 24);
+  double last = 1e9;
+  for (double k : {2.0, 4.0, 6.0, 8.0}) {
+    EncodeOptions o;
+    o.mode = RateMode::kFixed;
+    o.basis_size = 12;
+    o.quant_bits = k;
+    EncodeStats stats;
+    std::vector<uint8_t> stream;
+    ASSERT_TRUE(encode_morph(m, o, &stream, &stats).ok);
+    EXPECT_LT(stats.kg_error_pct, last);
+    last = stats.kg_error_pct;
+  }
+}
+
+TEST(Codec, RejectsBadInput) {
+  MorphPrimitive m = test::wave_grid(4, 5);
+  std::vector<uint8_t> s;
+  MorphPrimitive bad = m;
+  bad.targets[7] = std::nanf("");
+  EXPECT_FALSE(encode_morph(bad, {}, &s, nullptr).ok);
+  bad = m;
+  bad.indices.push_back(999);
+  bad.indices.push_back(0);
+  bad.indices.push_back(1);
+  EXPECT_FALSE(encode_morph(bad, {}, &s, nullptr).ok);
+  bad = m;
+  bad.targets.pop_back();
+  EXPECT_FALSE(encode_morph(bad, {}, &s, nullptr).ok);
+  EncodeOptions o;
+  o.error_pct = -1;
+  EXPECT_FALSE(encode_morph(m, o, &s, nullptr).ok);
+}
+
+}  // namespace
+}  // namespace dmc

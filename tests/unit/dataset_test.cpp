@@ -1,0 +1,79 @@
+// The standard datasets in ../shared/data, where present: rate control meets
+// the paper's error levels and the optimised traversal saves bits.
+#include <gtest/gtest.h>
+
+#include "gltf/accessor.h"
+#include "gltf/document.h"
+#include "gltf/morph_file.h"
+#include "test_meshes.h"
+
+namespace dmc {
+namespace {
+
+bool load(const std::string& name, MorphPrimitive* m) {
+  std::string path = std::string(DMC_SHARED_DATA_DIR) + "/" + name + ".glb";
+  if (!test::file_exists(path)) return false;
+  gltf::Document doc;
+  EXPECT_TRUE(gltf::load_document(path, &doc).ok);
+  std::vector<gltf::MorphFrames> frames;
+  EXPECT_TRUE(gltf::extract_frames(doc, &frames).ok);
+  m->vertex_count = frames[0].vertex_count;
+  m->base = frames[0].base;
+  m->targets = frames[0].targets;
+  EXPECT_TRUE(gltf::primitive_triangles(doc, doc.json["meshes"][0]["primitives"][0], m->vertex_count, &m->indices).ok);
+  return true;
+}
+
+std::vector<float> decode(const std::vector<uint8_t>& s, const MorphPrimitive& m) {
+  std::vector<float> out(size_t(m.vertex_count) * m.target_count() * 3);
+  dmc_decode_params p = {};
+  p.indices = m.indices.data();
+  p.index_count = m.indices.size();
+  p.targets = out.data();
+  p.target_floats = out.size();
+  EXPECT_EQ(dmc_decode(s.data(), s.size(), &p), DMC_OK);
+  return out;
+}
+
+class Dataset : public ::testing::TestWithParam<std::tuple<const char*, double, double>> {};
+
+// Middle error level of the paper's Table 1; gain = 0.7 x residuals_gain_pct of Table 2.
+TEST_P(Dataset, ErrorTargetAndTraversalGain) {
+  auto [name, error, min_gain_pct] = GetParam();
+  MorphPrimitive m;
+  if (!load(name, &m)) GTEST_SKIP() << "../shared/data/" << name << ".glb not present; skipping";
+  EncodeOptions o;
+  o.error_pct = error;
+  std::vector<uint8_t> s2;
+  EncodeStats st2;
+  ASSERT_TRUE(encode_morph(m, o, &s2, &st2).ok);
+  double kg = frame_error(m.vertex_count, m.target_count(), m.base.data(), m.targets.data(), m.base.data(),
+                          decode(s2, m).data())
+                  .kg_pct();
+  EXPECT_LE(kg, error);
+  EXPECT_NEAR(kg, st2.kg_error_pct, 1e-9);
+
+  EncodeOptions fixed;
+  fixed.mode = RateMode::kFixed;
+  fixed.basis_size = st2.basis_size;
+  fixed.quant_bits = st2.quant_bits;
+  fixed.strategy = 0;
+  std::vector<uint8_t> s0;
+  EncodeStats st0;
+  ASSERT_TRUE(encode_morph(m, fixed, &s0, &st0).ok);
+  auto features = [](const EncodeStats& s) {
+    return double(s.section_bytes[DMC_SECTION_FLAGS] + s.section_bytes[DMC_SECTION_RESIDUALS]);
+  };
+  double gain = 100.0 * (1.0 - features(st2) / features(st0));
+  EXPECT_GE(gain, min_gain_pct) << name;
+  RecordProperty("gain_pct", std::to_string(gain));
+}
+
+INSTANTIATE_TEST_SUITE_P(Paper, Dataset,
+                         ::testing::Values(std::make_tuple("horse-gallop", 0.138, 0.7 * 22.2),
+                                           std::make_tuple("dance", 0.008, 0.7 * 14.8),
+                                           std::make_tuple("cow", 0.068, 0.7 * 17.0),
+                                           std::make_tuple("chicken", 0.017, 0.7 * 11.3)));
+
+}  // namespace
+}  // namespace dmc

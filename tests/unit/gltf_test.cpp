@@ -1,0 +1,184 @@
+// The glTF side and the command line: extension layout, what survives,
+// decode back to plain glTF, exit codes and no partial outputs.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "gltf/document.h"
+#include "gltf/morph_file.h"
+#include "test_meshes.h"
+
+namespace dmc {
+namespace {
+
+namespace fs = std::filesystem;
+using gltf::Json;
+
+std::string sample(const char* name) { return std::string(DMC_SAMPLES_DIR) + "/" + name; }
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    char tmpl[] = "/tmp/dmc_test_XXXXXX";
+    path = mkdtemp(tmpl);
+  }
+  ~TempDir() { fs::remove_all(path); }
+  std::string file(const char* name) const { return (path / name).string(); }
+  size_t entries() const { return size_t(std::distance(fs::directory_iterator(path), fs::directory_iterator())); }
+};
+
+int run(const std::string& args, std::string* out = nullptr) {
+  std::string cmd = std::string(DMC_CLI) + " " + args + " 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string text;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) text.append(buf, n);
+  int status = pclose(p);
+  if (out) *out = text;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(Gltf, EncodedFileLayout) {
+  gltf::Document doc;
+  ASSERT_TRUE(gltf::load_document(sample("blob-moon.glb"), &doc).ok);
+  Json original = doc.json;
+  EncodeOptions o;
+  o.error_pct = 0.05;
+  gltf::EncodeReport report;
+  ASSERT_TRUE(gltf::encode_document(&doc, o, &report).ok);
+  ASSERT_EQ(report.primitives.size(), 1u);
+  TempDir dir;
+  ASSERT_TRUE(gltf::save_document(doc, dir.file("out.glb")).ok);
+
+  gltf::Document back;
+  ASSERT_TRUE(gltf::load_document(dir.file("out.glb"), &back).ok);
+  const Json& j = back.json;
+  EXPECT_EQ(j["extensionsUsed"], Json::array({gltf::kExtension}));
+  EXPECT_EQ(j["extensionsRequired"], Json::array({gltf::kExtension}));
+  const Json& prim = j["meshes"][0]["primitives"][0];
+  ASSERT_TRUE(prim["extensions"][gltf::kExtension]["bufferView"].is_number_integer());
+  for (const Json& t : prim["targets"]) {
+    const Json& a = j["accessors"][t["POSITION"].get<size_t>()];
+    EXPECT_FALSE(a.contains("bufferView"));
+    EXPECT_EQ(a["count"], original["accessors"][0]["count"]);
+    EXPECT_EQ(a["type"], "VEC3");
+    EXPECT_EQ(a["componentType"], 5126);
+    EXPECT_EQ(a["min"].size(), 3u);
+    EXPECT_EQ(a["max"].size(), 3u);
+  }
+  // Everything dmc does not compress is as it was.
+  for (const char* key : {"asset", "scene", "scenes", "nodes", "animations"}) EXPECT_EQ(j[key], original[key]) << key;
+  EXPECT_EQ(j["meshes"][0]["extras"], original["meshes"][0]["extras"]);
+  EXPECT_EQ(j["meshes"][0]["weights"], original["meshes"][0]["weights"]);
+  EXPECT_EQ(prim["attributes"], original["meshes"][0]["primitives"][0]["attributes"]);
+  std::vector<float> a_times, b_times;
+  int input = original["animations"][0]["samplers"][0]["input"];
+  gltf::Document orig_doc;
+  ASSERT_TRUE(gltf::load_document(sample("blob-moon.glb"), &orig_doc).ok);
+
+  std::vector<gltf::MorphFrames> fo, fc;
+  ASSERT_TRUE(gltf::extract_frames(orig_doc, &fo).ok);
+  ASSERT_TRUE(gltf::extract_frames(back, &fc).ok);
+  FrameError e = frame_error(fo[0].vertex_count, fo[0].target_count, fo[0].base.data(), fo[0].targets.data(),
+                             fc[0].base.data(), fc[0].targets.data());
+  EXPECT_LE(e.kg_pct(), 0.05);
+  (void)input;
+}
+
+TEST(Gltf, DecodeGivesPlainFile) {
+  TempDir dir;
+  ASSERT_EQ(run("encode " + sample("wave-sheet.glb") + " -o " + dir.file("c.glb") + " --error 0.1 -q"), 0);
+  ASSERT_EQ(run("decode " + dir.file("c.glb") + " -o " + dir.file("d.glb")), 0);
+  gltf::Document d;
+  ASSERT_TRUE(gltf::load_document(dir.file("d.glb"), &d).ok);
+  EXPECT_FALSE(d.json.contains("extensionsUsed"));
+  EXPECT_FALSE(d.json.contains("extensionsRequired"));
+  for (const Json& t : d.json["meshes"][0]["primitives"][0]["targets"])
+    EXPECT_TRUE(d.json["accessors"][t["POSITION"].get<size_t>()].contains("bufferView"));
+  // The compressed and the decoded file show the same frames, bit for bit.
+  gltf::Document c;
+  ASSERT_TRUE(gltf::load_document(dir.file("c.glb"), &c).ok);
+  std::vector<gltf::MorphFrames> fc, fd;
+  ASSERT_TRUE(gltf::extract_frames(c, &fc).ok);
+  ASSERT_TRUE(gltf::extract_frames(d, &fd).ok);
+  EXPECT_EQ(fc[0].targets, fd[0].targets);
+  // Decoding to .gltf (embedded buffer) works as well.
+  ASSERT_EQ(run("decode " + dir.file("c.glb") + " -o " + dir.file("d.gltf")), 0);
+  gltf::Document g;
+  ASSERT_TRUE(gltf::load_document(dir.file("d.gltf"), &g).ok);
+}
+
+TEST(Cli, CompareAndInfoJson) {
+  TempDir dir;
+  ASSERT_EQ(run("encode " + sample("bending-tube.glb") + " -o " + dir.file("c.glb") + " --error 0.08 -q"), 0);
+  std::string out;
+  ASSERT_EQ(run("compare " + sample("bending-tube.glb") + " " + dir.file("c.glb") + " --json", &out), 0);
+  Json j = Json::parse(out);
+  for (const char* key : {"vertices", "frames", "bytes", "bpfv", "kg_error_pct", "max_error"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_LE(j["kg_error_pct"].get<double>(), 0.08);
+  EXPECT_EQ(j["bytes"].get<uint64_t>(), fs::file_size(dir.file("c.glb")));
+  EXPECT_NEAR(j["bpfv"].get<double>(), 8.0 * j["bytes"].get<double>() / (j["vertices"].get<double>() * j["frames"].get<double>()), 1e-9);
+  ASSERT_EQ(run("info " + dir.file("c.glb") + " --json", &out), 0);
+  Json i = Json::parse(out);
+  const Json& p = i["primitives"][0];
+  for (const char* key : {"mesh", "primitive", "vertices", "frames", "basis_size", "quant_bits", "strategy", "cost"})
+    EXPECT_TRUE(p.contains(key)) << key;
+  for (const char* key : {"header", "average", "basis", "flags", "residuals"})
+    EXPECT_TRUE(p["section_bytes"].contains(key)) << key;
+  EXPECT_EQ(p["strategy"], "s2");
+  EXPECT_EQ(p["cost"], "entropy");
+  // A plain candidate is compared too; against itself the error is zero.
+  ASSERT_EQ(run("compare " + sample("bending-tube.glb") + " " + sample("bending-tube.glb") + " --json", &out), 0);
+  EXPECT_EQ(Json::parse(out)["kg_error_pct"].get<double>(), 0.0);
+}
+
+TEST(Cli, FixedParametersAndStrategies) {
+  TempDir dir;
+  std::string out;
+  ASSERT_EQ(run("encode " + sample("blob-moon.glb") + " -o " + dir.file("c.glb") +
+                " --bits 5 --basis 9 --strategy s3 --cost length -q"), 0);
+  ASSERT_EQ(run("info " + dir.file("c.glb") + " --json", &out), 0);
+  const Json p = Json::parse(out)["primitives"][0];
+  EXPECT_EQ(p["basis_size"], 9);
+  EXPECT_EQ(p["quant_bits"], 5.0);
+  EXPECT_EQ(p["strategy"], "s3");
+  EXPECT_EQ(p["cost"], "length");
+}
+
+TEST(Cli, FailuresExitNonZeroAndLeaveNothing) {
+  TempDir dir;
+  std::string out = dir.file("out.glb");
+  // Usage errors.
+  EXPECT_EQ(run("encode"), 2);
+  EXPECT_EQ(run("encode " + sample("blob-moon.glb") + " -o " + out + " --bits 4"), 2);
+  EXPECT_EQ(run("encode " + sample("blob-moon.glb") + " -o " + out + " --strategy s9"), 2);
+  EXPECT_EQ(run("frobnicate"), 2);
+  // Bad inputs.
+  {
+    std::FILE* f = std::fopen(dir.file("junk.glb").c_str(), "wb");
+    std::fputs("glTF this is not a real file", f);
+    std::fclose(f);
+  }
+  EXPECT_EQ(run("encode " + dir.file("junk.glb") + " -o " + out), 1);
+  std::vector<uint8_t> bytes = test::read_bytes(sample("blob-moon.glb"));
+  {
+    std::FILE* f = std::fopen(dir.file("cut.glb").c_str(), "wb");
+    std::fwrite(bytes.data(), 1, bytes.size() / 2, f);
+    std::fclose(f);
+  }
+  EXPECT_EQ(run("encode " + dir.file("cut.glb") + " -o " + out), 1);
+  EXPECT_EQ(run("decode " + dir.file("cut.glb") + " -o " + out), 1);
+  EXPECT_EQ(run("info " + dir.file("cut.glb")), 1);
+  EXPECT_EQ(run("encode " + sample("blob-moon.glb") + " -o /nonexistent-dir/out.glb"), 1);
+  EXPECT_EQ(run("encode " + sample("blob-moon.glb") + " -o " + out + " --error 0"), 1);
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(dir.entries(), 2u);  // junk.glb and cut.glb only: no temporaries left
+}
+
+}  // namespace
+}  // namespace dmc
