@@ -21,6 +21,7 @@ if(DMC_BUILD_TOOLS)
     src/encode/gate_cost.cpp
     src/encode/gate_select.cpp
     src/encode/pca.cpp
+    src/encode/problem.cpp
     src/encode/stream_writer.cpp)
   target_include_directories(dmc_encoder PUBLIC include)
   target_link_libraries(dmc_encoder PUBLIC dmc_decoder Eigen3::Eigen Threads::Threads)

@@ -38,6 +38,7 @@ std::vector<float> decode(const std::vector<uint8_t>& stream, const MorphPrimiti
   dmc_decode_params p = {};
   p.indices = m.indices.data();
   p.index_count = m.indices.size();
+  p.base_positions = m.base.data();
   p.targets = out.data();
   p.target_floats = out.size();
   dmc_result r = dmc_decode(stream.data(), stream.size(), &p);

@@ -29,6 +29,7 @@ std::vector<float> decode(const std::vector<uint8_t>& s, const MorphPrimitive& m
   dmc_decode_params p = {};
   p.indices = m.indices.data();
   p.index_count = m.indices.size();
+  p.base_positions = m.base.data();
   p.targets = out.data();
   p.target_floats = out.size();
   EXPECT_EQ(dmc_decode(s.data(), s.size(), &p), DMC_OK);

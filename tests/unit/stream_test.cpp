@@ -31,6 +31,7 @@ struct Fixture {
     dmc_decode_params p = {};
     p.indices = mesh.indices.data();
     p.index_count = mesh.indices.size();
+    p.base_positions = mesh.base.data();
     p.targets = out.data();
     p.target_floats = out.size();
     p.limits = lim;
@@ -111,6 +112,7 @@ TEST(Stream, WrongConnectivityIsReported) {
   dmc_decode_params p = {};
   p.indices = other.indices.data();
   p.index_count = other.indices.size();
+  p.base_positions = f.mesh.base.data();
   p.targets = out.data();
   p.target_floats = out.size();
   EXPECT_EQ(dmc_decode(f.stream.data(), f.stream.size(), &p), DMC_ERR_CONNECTIVITY_MISMATCH);
@@ -196,6 +198,7 @@ TEST(Stream, ScratchBufferFromCaller) {
   dmc_decode_params p = {};
   p.indices = f.mesh.indices.data();
   p.index_count = f.mesh.indices.size();
+  p.base_positions = f.mesh.base.data();
   p.targets = out.data();
   p.target_floats = out.size();
   p.scratch = scratch.data();

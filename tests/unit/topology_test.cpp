@@ -25,6 +25,7 @@ void round_trip_all_strategies(const MorphPrimitive& m, const char* what) {
       dmc_decode_params p = {};
       p.indices = m.indices.data();
       p.index_count = m.indices.size();
+  p.base_positions = m.base.data();
       p.targets = out.data();
       p.target_floats = out.size();
       ASSERT_EQ(dmc_decode(stream.data(), stream.size(), &p), DMC_OK) << what;
@@ -100,6 +101,7 @@ TEST(Topology, SingleVertex) {
   ASSERT_TRUE(encode_morph(one, {}, &stream, &stats).ok);
   float out[6];
   dmc_decode_params p = {};
+  p.base_positions = one.base.data();
   p.targets = out;
   p.target_floats = 6;
   ASSERT_EQ(dmc_decode(stream.data(), stream.size(), &p), DMC_OK);

@@ -45,7 +45,8 @@ typedef enum dmc_result {
   DMC_ERR_OUT_OF_MEMORY = -7,        /* scratch allocation failed */
   DMC_ERR_CONNECTIVITY_MISMATCH = -8,/* indices differ from the encoder's */
   DMC_ERR_BUFFER_TOO_SMALL = -9,     /* caller's output or scratch too small */
-  DMC_ERR_TRAILING_DATA = -10        /* bytes after the last section */
+  DMC_ERR_TRAILING_DATA = -10,       /* bytes after the last section */
+  DMC_ERR_BASE_MISMATCH = -11        /* base positions differ from the encoder's */
 } dmc_result;
 
 /* Caps applied before anything is allocated. dmc_default_limits() fills the
@@ -82,9 +83,10 @@ typedef struct dmc_info {
   uint32_t basis_size;      /* N PCA components */
   uint32_t strategy;        /* 0..3: gate selection S0..S3 (informational) */
   uint32_t cost;            /* 0 = length K_l, 1 = entropy K_e (informational) */
-  uint32_t predictor;       /* 0 = parallelogram */
+  uint32_t predictor;       /* 0 = parallelogram, 1 = geometry-guided (needs base) */
   float quant_bits;         /* k of Q = E(l) / 2^k (informational) */
   uint32_t connectivity_hash;
+  uint32_t base_hash;       /* CRC-32 of the base positions, predictor 1 */
   uint64_t output_floats;   /* target_count * vertex_count * 3 */
   uint64_t output_bytes;    /* output_floats * 4 */
   uint64_t scratch_bytes;   /* working memory dmc_decode needs */
@@ -106,6 +108,9 @@ typedef struct dmc_decode_params {
    * in the order the caller's mesh has them. Required. */
   const uint32_t* indices;
   size_t index_count;
+  /* Base positions (vertex_count * 3 floats) exactly as the loader has them;
+   * required when info.predictor is 1, ignored otherwise. */
+  const float* base_positions;
   /* Output: target_count * vertex_count * 3 floats, target-major: target t,
    * vertex v, axis a at targets[(t * V + v) * 3 + a]. Displacements from the
    * base mesh, as glTF morph targets store them. */
@@ -134,6 +139,9 @@ const char* dmc_result_string(dmc_result result);
 
 /** Hash of a triangle index list, as stored in the stream header. */
 uint32_t dmc_connectivity_hash(const uint32_t* indices, size_t index_count);
+
+/** CRC-32 of base positions (their float32 bytes, little-endian). */
+uint32_t dmc_base_hash(const float* positions, size_t float_count);
 
 #ifdef __cplusplus
 }

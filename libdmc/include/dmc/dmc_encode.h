@@ -43,6 +43,7 @@ struct EncodeOptions {
   uint32_t basis_size = 16;  // N, for kFixed
   uint8_t strategy = 2;      // 0..3: S0..S3
   uint8_t cost = 1;          // 0: K_l, 1: K_e
+  uint8_t predictor = 1;     // 0: parallelogram, 1: geometry-guided (uses the base)
   // Scale of the basis and average quantisation steps relative to the
   // rate-distortion balance point (1 = equal slopes).
   double basis_precision = 1.0;

@@ -11,14 +11,14 @@ constexpr uint8_t kMajor = 1;
 constexpr uint8_t kMinor = 0;
 
 // Fixed header: magic(4) major(1) minor(1) flags(1) strategy(1) cost(1)
-// predictor(1) quant_bits_q8(i16) connectivity_hash(u32) crc32(u32), then
-// varints.
-constexpr uint32_t kFixedHeaderBytes = 20;
-constexpr uint32_t kCrcOffset = 16;
+// predictor(1) quant_bits_q8(i16) connectivity_hash(u32) base_hash(u32)
+// crc32(u32), then varints.
+constexpr uint32_t kFixedHeaderBytes = 24;
+constexpr uint32_t kCrcOffset = 20;
 
 enum Strategy : uint8_t { kS0 = 0, kS1 = 1, kS2 = 2, kS3 = 3 };
 enum Cost : uint8_t { kCostLength = 0, kCostEntropy = 1 };
-enum Predictor : uint8_t { kPredParallelogram = 0 };
+enum Predictor : uint8_t { kPredParallelogram = 0, kPredGeometric = 1 };
 
 // Values decoded into feature vectors, basis and average are integers whose
 // magnitude must stay exactly representable in float32.

@@ -23,6 +23,16 @@ struct ResidualModels {
   IntModel* gate;  // basis_size * kResidualContexts models
 };
 
+// A vertex with no known neighbour (a new component's first vertex, an
+// isolated vertex) may name an already decoded reference vertex to be
+// predicted from: one adaptive flag, then the index in reference_bits(V)
+// equiprobable bits.
+inline int reference_bits(uint32_t vertex_count) {
+  int n = 0;
+  while (n < 32 && (uint64_t(1) << n) < vertex_count) ++n;
+  return n;
+}
+
 inline uint32_t magnitude(int32_t v) { return v < 0 ? uint32_t(-int64_t(v)) : uint32_t(v); }
 
 inline int prev_bucket(int32_t previous) {

@@ -35,11 +35,12 @@ ParseResult parse_header(const uint8_t* data, size_t size, const dmc_limits& lim
   h->predictor = r.u8();
   h->quant_bits_q8 = int16_t(r.u16());
   h->connectivity_hash = r.u32();
+  h->base_hash = r.u32();
   h->crc = r.u32();
   if (h->flags != 0) return fail(DMC_ERR_CORRUPT, "reserved header flags are set");
   if (h->strategy > kS3) return fail(DMC_ERR_CORRUPT, "unknown gate strategy");
   if (h->cost > kCostEntropy) return fail(DMC_ERR_CORRUPT, "unknown gate cost");
-  if (h->predictor != kPredParallelogram)
+  if (h->predictor > kPredGeometric)
     return fail(DMC_ERR_UNSUPPORTED_VERSION, "predictor unknown to this decoder");
   h->vertex_count = r.varint();
   h->triangle_count = r.varint();
@@ -104,6 +105,7 @@ void write_header(const StreamHeader& h, std::vector<uint8_t>& out) {
   put_u8(out, h.predictor);
   put_u16(out, uint16_t(h.quant_bits_q8));
   put_u32(out, h.connectivity_hash);
+  put_u32(out, h.base_hash);
   put_u32(out, 0);
   put_varint(out, h.vertex_count);
   put_varint(out, h.triangle_count);

@@ -17,6 +17,7 @@ struct StreamHeader {
   uint8_t strategy = 0, cost = 0, predictor = 0;
   int16_t quant_bits_q8 = 0;
   uint32_t connectivity_hash = 0;
+  uint32_t base_hash = 0;
   uint32_t crc = 0;
   uint32_t vertex_count = 0, triangle_count = 0, target_count = 0, basis_size = 0;
   uint32_t section_size[kSectionCount] = {0, 0, 0, 0};

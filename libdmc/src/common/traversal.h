@@ -40,10 +40,13 @@ TraversalStorage reserve_traversal(Arena& arena, uint32_t vertex_count, uint32_t
 
 // Visitor concept:
 //   void seed(uint32_t v, const uint32_t* known, int known_count);
+//       v reached without a gate: the first vertices of a component (with
+//       the vertices of its seed triangle known so far), or an isolated one
+//       (none known)
 //   bool flag(const Gate& g);               // only for gates with unknown v4
-//   void predict(const Gate& g);            // v4 from v1 + v2 - v3
-//   void isolated(uint32_t v, uint32_t previous_or_kNone);
+//   void predict(const Gate& g);            // v4 from v1, v2, v3
 //   bool failed() const;                    // stops the walk early
+// TraversalStorage::known tells the visitor which vertices are decoded.
 template <typename Visitor>
 class Traversal {
  public:
@@ -64,12 +67,10 @@ class Traversal {
       expand(t);
       drain(vis);
     }
-    uint32_t previous = kNone;
     for (uint32_t v = 0; v < V && !vis.failed(); ++v) {
       if (st_.known[v]) continue;
-      vis.isolated(v, previous);
+      vis.seed(v, nullptr, 0);
       st_.known[v] = 1;
-      previous = v;
     }
   }
 

@@ -7,6 +7,7 @@
 
 #include "../common/arena.h"
 #include "../common/byte_io.h"
+#include "../common/crc32.h"
 #include "../common/format.h"
 #include "../common/int_coder.h"
 #include "../common/mesh_adjacency.h"
@@ -122,22 +123,37 @@ bool decode_basis(const uint8_t* p, uint32_t size, uint32_t T3, uint32_t N, Scra
 // Decodes flags and residuals as the shared traversal meets them.
 class FeatureDecoder {
  public:
-  FeatureDecoder(const StreamHeader& h, Scratch& s, RangeDecoder* flags, RangeDecoder* residuals)
+  FeatureDecoder(const StreamHeader& h, Scratch& s, const float* base, RangeDecoder* flags,
+                 RangeDecoder* residuals)
       : N_(h.basis_size),
+        V_(h.vertex_count),
         s0_(h.strategy == kS0),
+        geometric_(h.predictor == kPredGeometric),
+        ref_bits_(reference_bits(h.vertex_count)),
         s_(s),
+        base_(base),
         models_{s.seed_models, s.gate_models},
         flags_(flags),
         res_(residuals) {
     reset_models(s.seed_models, N_);
     reset_models(s.gate_models, size_t(N_) * kResidualContexts);
-    for (int i = 0; i < 3; ++i) flag_models_[i] = BitModel();
+    for (BitModel& m : flag_models_) m = BitModel();
+    ref_model_ = BitModel();
     std::memset(s.offers, 0, h.vertex_count);
   }
 
   void seed(uint32_t v, const uint32_t* known, int n) {
-    int32_t* out = row(v);
     const int32_t* rows[2] = {n > 0 ? row(known[0]) : nullptr, n > 1 ? row(known[1]) : nullptr};
+    if (n == 0 && res_->decode(ref_model_)) {
+      uint32_t ref = res_->decode_direct(ref_bits_);
+      if (ref >= V_ || !s_.traversal.known[ref]) {
+        bad_value_ = true;
+        return;
+      }
+      rows[0] = row(ref);
+      n = 1;
+    }
+    int32_t* out = row(v);
     for (uint32_t j = 0; j < N_; ++j)
       store(out, j, seed_prediction(rows, n, j) + decode_int(*res_, s_.seed_models[j]));
     s_.activity[v] = 0;
@@ -156,26 +172,22 @@ class FeatureDecoder {
     const int32_t* b = row(g.v2);
     const int32_t* c = row(g.v3);
     int32_t* out = row(g.v4);
+    GateWeights w;
+    if (geometric_)
+      w = geometric_weights(base_ + 3 * size_t(g.v1), base_ + 3 * size_t(g.v2), base_ + 3 * size_t(g.v3),
+                            base_ + 3 * size_t(g.v4));
     int bucket = activity_.bucket(s_.activity[g.v1], s_.activity[g.v2], s_.activity[g.v3]);
     int32_t previous = 0;
     uint64_t act = 0;
     for (uint32_t j = 0; j < N_; ++j) {
       int32_t r = decode_int(*res_, gate_model(models_, j, previous, bucket));
-      store(out, j, parallelogram(a, b, c, j) + r);
+      store(out, j, gate_prediction(a, b, c, j, w) + r);
       previous = r;
       act += magnitude(r);
     }
     uint32_t activity = act > kActivityCap ? kActivityCap : uint32_t(act);
     s_.activity[g.v4] = activity;
     activity_.add(activity);
-  }
-
-  void isolated(uint32_t v, uint32_t previous) {
-    if (previous == kNone) {
-      seed(v, nullptr, 0);
-    } else {
-      seed(v, &previous, 1);
-    }
   }
 
   bool failed() const { return bad_value_; }
@@ -190,13 +202,16 @@ class FeatureDecoder {
     out[j] = int32_t(value);
   }
 
-  uint32_t N_;
-  bool s0_;
+  uint32_t N_, V_;
+  bool s0_, geometric_;
+  int ref_bits_;
   Scratch& s_;
+  const float* base_;
   ResidualModels models_;
   RangeDecoder* flags_;
   RangeDecoder* res_;
   BitModel flag_models_[3];
+  BitModel ref_model_;
   ActivityTracker activity_;
   bool bad_value_ = false;
 };
@@ -226,7 +241,7 @@ dmc_result decode_with_scratch(const uint8_t* data, const StreamHeader& h, Scrat
     }
     RangeDecoder flags, residuals(sec[kResiduals], h.section_size[kResiduals]);
     if (h.strategy != kS0) flags.init(sec[kFlags], h.section_size[kFlags]);
-    FeatureDecoder fd(h, s, &flags, &residuals);
+    FeatureDecoder fd(h, s, p->base_positions, &flags, &residuals);
     Traversal<FeatureDecoder> walk(adj, s.traversal);
     walk.run(fd);
     if (fd.failed()) err.set(DMC_ERR_CORRUPT, "feature value out of range");
@@ -272,6 +287,22 @@ void dmc_default_limits(dmc_limits* l) {
   l->max_work_per_byte = uint64_t(1) << 22;
 }
 
+uint32_t dmc_base_hash(const float* positions, size_t count) {
+  uint32_t crc = 0;
+  uint8_t bytes[256];
+  size_t fill = 0;
+  for (size_t i = 0; i < count; ++i) {
+    uint32_t bits;
+    std::memcpy(&bits, &positions[i], 4);
+    for (int b = 0; b < 4; ++b) bytes[fill++] = uint8_t(bits >> (8 * b));
+    if (fill == sizeof bytes) {
+      crc = crc32_update(crc, bytes, fill);
+      fill = 0;
+    }
+  }
+  return crc32_update(crc, bytes, fill);
+}
+
 uint32_t dmc_connectivity_hash(const uint32_t* indices, size_t count) {
   // FNV-1a over the little-endian bytes of each index.
   uint32_t h = 2166136261u;
@@ -310,6 +341,7 @@ dmc_result dmc_read_info(const void* data, size_t size, const dmc_limits* limits
   info->predictor = h.predictor;
   info->quant_bits = float(h.quant_bits_q8) / 256.0f;
   info->connectivity_hash = h.connectivity_hash;
+  info->base_hash = h.base_hash;
   info->output_floats = uint64_t(h.vertex_count) * h.target_count * 3;
   info->output_bytes = info->output_floats * 4;
   info->scratch_bytes = decoder_scratch_bytes(h);
@@ -345,6 +377,16 @@ dmc_result dmc_decode(const void* data, size_t size, dmc_decode_params* p) {
     if (dmc_connectivity_hash(p->indices, p->index_count) != h.connectivity_hash) {
       p->error_detail = "indices differ from the encoder's";
       return DMC_ERR_CONNECTIVITY_MISMATCH;
+    }
+    if (h.predictor == kPredGeometric) {
+      if (!p->base_positions) {
+        p->error_detail = "stream needs the base positions";
+        return DMC_ERR_INVALID_ARGUMENT;
+      }
+      if (dmc_base_hash(p->base_positions, size_t(h.vertex_count) * 3) != h.base_hash) {
+        p->error_detail = "base positions differ from the encoder's";
+        return DMC_ERR_BASE_MISMATCH;
+      }
     }
   }
   uint64_t need = decoder_scratch_bytes(h);
@@ -387,6 +429,7 @@ const char* dmc_result_string(dmc_result r) {
     case DMC_ERR_CONNECTIVITY_MISMATCH: return "connectivity does not match the stream";
     case DMC_ERR_BUFFER_TOO_SMALL: return "buffer too small";
     case DMC_ERR_TRAILING_DATA: return "trailing data after the stream";
+    case DMC_ERR_BASE_MISMATCH: return "base positions do not match the stream";
   }
   return "unknown error";
 }

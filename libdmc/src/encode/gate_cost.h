@@ -13,8 +13,10 @@ namespace dmc {
 
 // Indexed by gate code (slot * 2 + direction); +infinity where a code has no
 // gate. |features| is V x N integer.
+// |base| (V x 3) gives the geometric predictor's weights; null means the
+// parallelogram rule.
 std::vector<float> gate_costs(const Adjacency& adj, const int32_t* features, uint32_t basis_size,
-                              uint8_t cost);
+                              uint8_t cost, const float* base);
 
 // Laplace bit-cost coefficients of Eq. 12 for a residual scale b (in units of
 // the quantisation step): D(0) = alpha, D(r) = beta + |r| gamma.

@@ -3,6 +3,7 @@
 #include "../common/format.h"
 #include "../common/int_coder.h"
 #include "../common/prediction.h"
+#include "../common/range_coder.h"
 #include "../common/residual_coder.h"
 #include "../common/traversal.h"
 
@@ -16,24 +17,41 @@ namespace {
 template <typename Coder>
 class FeatureEncoder {
  public:
-  FeatureEncoder(const StreamPlan& p, Coder* flags, Coder* residuals)
+  FeatureEncoder(const StreamPlan& p, const uint8_t* known, Coder* flags, Coder* residuals)
       : N_(p.header.basis_size),
+        V_(p.header.vertex_count),
         s0_(p.header.strategy == kS0),
+        geometric_(p.header.predictor == kPredGeometric),
+        ref_bits_(reference_bits(p.header.vertex_count)),
         C_(p.features),
         chosen_(p.chosen),
+        base_(p.base),
+        known_(known),
         flags_(flags),
         res_(residuals),
         seed_models_(N_),
         gate_models_(size_t(N_) * kResidualContexts),
         activity_(p.header.vertex_count, 0),
         offers_(p.header.vertex_count, 0),
-        residual_(N_) {}
+        residual_(N_) {
+    known_list_.reserve(V_);
+  }
 
   void seed(uint32_t v, const uint32_t* known, int n) {
     const int32_t* rows[2] = {n > 0 ? row(known[0]) : nullptr, n > 1 ? row(known[1]) : nullptr};
+    if (n == 0) {
+      uint32_t ref = best_reference(v);
+      res_->encode(ref_model_, ref != kNone);
+      if (ref != kNone) {
+        res_->encode_direct(ref, ref_bits_);
+        rows[0] = row(ref);
+        n = 1;
+      }
+    }
     for (uint32_t j = 0; j < N_; ++j)
       encode_int(*res_, seed_models_[j], int32_t(row(v)[j] - seed_prediction(rows, n, j)));
     activity_[v] = 0;
+    known_list_.push_back(v);
   }
 
   bool flag(const Gate& g) {
@@ -47,7 +65,11 @@ class FeatureEncoder {
 
   void predict(const Gate& g) {
     const int32_t *a = row(g.v1), *b = row(g.v2), *c = row(g.v3), *d = row(g.v4);
-    for (uint32_t j = 0; j < N_; ++j) residual_[j] = int32_t(d[j] - parallelogram(a, b, c, j));
+    GateWeights w;
+    if (geometric_)
+      w = geometric_weights(base_ + 3 * size_t(g.v1), base_ + 3 * size_t(g.v2), base_ + 3 * size_t(g.v3),
+                            base_ + 3 * size_t(g.v4));
+    for (uint32_t j = 0; j < N_; ++j) residual_[j] = int32_t(d[j] - gate_prediction(a, b, c, j, w));
     int bucket = tracker_.bucket(activity_[g.v1], activity_[g.v2], activity_[g.v3]);
     ResidualModels models{seed_models_.data(), gate_models_.data()};
     int32_t previous = 0;
@@ -58,11 +80,7 @@ class FeatureEncoder {
     uint32_t act = activity_of(residual_.data(), N_);
     activity_[g.v4] = act;
     tracker_.add(act);
-  }
-
-  void isolated(uint32_t v, uint32_t previous) {
-    if (previous == kNone) seed(v, nullptr, 0);
-    else seed(v, &previous, 1);
+    known_list_.push_back(g.v4);
   }
 
   bool failed() const { return false; }
@@ -70,17 +88,44 @@ class FeatureEncoder {
  private:
   const int32_t* row(uint32_t v) const { return C_ + size_t(v) * N_; }
 
-  uint32_t N_;
-  bool s0_;
+  // The decoded vertex whose features are closest (L1) to v's, if it beats
+  // predicting from zero; a bounded, evenly spread sample of candidates.
+  uint32_t best_reference(uint32_t v) const {
+    const int32_t* x = row(v);
+    uint64_t best = 0;
+    for (uint32_t j = 0; j < N_; ++j) best += magnitude(x[j]);
+    uint32_t best_ref = kNone;
+    const size_t n = known_list_.size(), cap = 8192;
+    const size_t step = n > cap ? n / cap : 1;
+    for (size_t i = 0; i < n; i += step) {
+      uint32_t r = known_list_[i];
+      const int32_t* y = row(r);
+      uint64_t d = 0;
+      for (uint32_t j = 0; j < N_ && d < best; ++j) d += magnitude(int32_t(int64_t(x[j]) - y[j]));
+      if (d < best) {
+        best = d;
+        best_ref = r;
+      }
+    }
+    return best_ref;
+  }
+
+  uint32_t N_, V_;
+  bool s0_, geometric_;
+  int ref_bits_;
   const int32_t* C_;
   const uint32_t* chosen_;
+  const float* base_;
+  const uint8_t* known_;
   Coder* flags_;
   Coder* res_;
   std::vector<IntModel> seed_models_, gate_models_;
   std::vector<uint32_t> activity_;
   std::vector<uint8_t> offers_;
   std::vector<int32_t> residual_;
+  std::vector<uint32_t> known_list_;
   BitModel flag_models_[3];
+  BitModel ref_model_;
   ActivityTracker tracker_;
 };
 
@@ -106,8 +151,8 @@ struct TraversalBuffers {
 template <typename Coder>
 void walk_features(const StreamPlan& plan, Coder* flags, Coder* residuals) {
   const Adjacency& adj = *plan.adjacency;
-  FeatureEncoder<Coder> fe(plan, flags, residuals);
   TraversalBuffers buffers(adj);
+  FeatureEncoder<Coder> fe(plan, buffers.known.data(), flags, residuals);
   Traversal<FeatureEncoder<Coder>> walk(adj, buffers.storage());
   walk.run(fe);
 }
@@ -126,7 +171,6 @@ std::vector<uint8_t> write_stream(StreamPlan plan) {
   h.major = kMajor;
   h.minor = kMinor;
   h.flags = 0;
-  h.predictor = kPredParallelogram;
   std::vector<uint8_t> flags, residuals;
   if (h.basis_size > 0) {
     RangeEncoder fenc(&flags), renc(&residuals);

@@ -17,6 +17,7 @@ struct StreamPlan {
   const Adjacency* adjacency = nullptr;
   const int32_t* features = nullptr;  // V x N
   const uint32_t* chosen = nullptr;   // per vertex, for S1..S3
+  const float* base = nullptr;        // V x 3 decoded base, for the geometric predictor
   const CodedBasis* basis = nullptr;
 };
 

@@ -121,7 +121,7 @@ void set_bounds(Json& accessor, const float* data, uint32_t V) {
 }
 
 Status decode_stream(const uint8_t* data, size_t size, const std::vector<uint32_t>& tris,
-                     uint32_t V, uint32_t T, std::vector<float>* out) {
+                     const std::vector<float>& base, uint32_t V, uint32_t T, std::vector<float>* out) {
   dmc_info info;
   const char* detail = nullptr;
   dmc_result r = dmc_read_info(data, size, nullptr, &info, &detail);
@@ -135,6 +135,7 @@ Status decode_stream(const uint8_t* data, size_t size, const std::vector<uint32_
   dmc_decode_params p = {};
   p.indices = tris.data();
   p.index_count = tris.size();
+  p.base_positions = base.data();
   p.targets = out->data();
   p.target_floats = out->size();
   r = dmc_decode(data, size, &p);
@@ -216,7 +217,7 @@ Status encode_document(Document* doc, const EncodeOptions& options, EncodeReport
     st = encode_morph(mp, options, &stream, &pr.stats);
     if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
     std::vector<float> decoded;
-    st = decode_stream(stream.data(), stream.size(), mp.indices, mp.vertex_count, mp.target_count(), &decoded);
+    st = decode_stream(stream.data(), stream.size(), mp.indices, mp.base, mp.vertex_count, mp.target_count(), &decoded);
     if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
     int view = add_buffer_view(doc, stream);
     Json& targets = prim["targets"];
@@ -270,7 +271,7 @@ Status decode_document(Document* doc) {
     if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
     Json& targets = prim["targets"];
     std::vector<float> decoded;
-    st = decode_stream(data, size, mp.indices, mp.vertex_count, uint32_t(targets.size()), &decoded);
+    st = decode_stream(data, size, mp.indices, mp.base, mp.vertex_count, uint32_t(targets.size()), &decoded);
     if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
     const size_t stride = size_t(mp.vertex_count) * 3;
     for (size_t k = 0; k < targets.size(); ++k) {
@@ -303,7 +304,7 @@ Status extract_frames(const Document& doc, std::vector<MorphFrames>* out) {
       size_t size;
       st = read_compressed(doc, prim, &mp, &data, &size);
       if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
-      st = decode_stream(data, size, mp.indices, mp.vertex_count, uint32_t(prim["targets"].size()),
+      st = decode_stream(data, size, mp.indices, mp.base, mp.vertex_count, uint32_t(prim["targets"].size()),
                          &mp.targets);
     } else {
       st = read_morph(doc, prim, &mp);
