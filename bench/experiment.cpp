@@ -27,22 +27,53 @@ using namespace dmc;
 
 namespace {
 
+// Context helpers of earlier model designs, kept here for comparison.
+constexpr int kResidualContexts = 9;
+struct OldModels {
+  IntModel* seed;
+  IntModel* gate;
+};
+inline int prev_bucket(int32_t previous) {
+  uint32_t a = magnitude(previous);
+  return a == 0 ? 0 : (a <= 2 ? 1 : 2);
+}
+inline int temporal_context(int32_t r) { return prev_bucket(r); }
+struct ActivityTracker {
+  uint64_t total = 0, count = 0;
+  int bucket(uint32_t a1, uint32_t a2, uint32_t a3) const {
+    if (count == 0) return 1;
+    uint64_t s = uint64_t(a1) + a2 + a3, m3 = 3 * (total / count);
+    return 2 * s < m3 ? 0 : (s <= 2 * m3 ? 1 : 2);
+  }
+  void add(uint32_t a) { total += a; ++count; }
+};
+inline uint32_t activity_of(const int32_t* r, uint32_t n) {
+  uint64_t s = 0;
+  for (uint32_t j = 0; j < n; ++j) s += magnitude(r[j]);
+  return s > (1u << 20) ? (1u << 20) : uint32_t(s);
+}
+struct OldTemporal {
+  IntModel ctx[3];
+};
+
 struct Event {
   int kind;  // 0 seed, 1 gate, 2 isolated
   uint32_t v, a, b, c;
   int n;
+  GateWeights w;
 };
 
 struct Recorder {
   const Configuration* cfg;
+  const float* base;
   std::vector<Event> events;
   void seed(uint32_t v, const uint32_t* known, int n) {
-    events.push_back({0, v, n > 0 ? known[0] : 0, n > 1 ? known[1] : 0, 0, n});
+    events.push_back({0, v, n > 0 ? known[0] : 0, n > 1 ? known[1] : 0, 0, n, {}});
   }
   bool flag(const Gate& g) { return cfg->chosen.empty() || cfg->chosen[g.v4] == g.code; }
-  void predict(const Gate& g) { events.push_back({1, g.v4, g.v1, g.v2, g.v3, 3}); }
-  void isolated(uint32_t v, uint32_t prev) {
-    events.push_back({2, v, prev == kNone ? 0 : prev, 0, 0, prev == kNone ? 0 : 1});
+  void predict(const Gate& g) {
+    GateWeights w = geometric_weights(base + 3 * g.v1, base + 3 * g.v2, base + 3 * g.v3, base + 3 * g.v4);
+    events.push_back({1, g.v4, g.v1, g.v2, g.v3, 3, w});
   }
   bool failed() const { return false; }
 };
@@ -83,7 +114,7 @@ double score(const std::vector<Event>& ev, const std::vector<int32_t>& C, uint32
     int act = tr.bucket(activity[e.a], activity[e.b], activity[e.c]);
     int32_t prev = 0;
     for (uint32_t j = 0; j < N; ++j) {
-      r[j] = int32_t(row[j] - gate_prediction(A, B, Cc, j, GateWeights{}));
+      r[j] = int32_t(row[j] - gate_prediction(A, B, Cc, j, e.w));
       int c = ctx(j, prev, res[size_t(e.a) * N + j], res[size_t(e.b) * N + j], res[size_t(e.c) * N + j], act);
       encode_int(cost, gate[size_t(j) * nctx + c], r[j]);
       res[size_t(e.v) * N + j] = r[j];
@@ -100,9 +131,12 @@ double score(const std::vector<Event>& ev, const std::vector<int32_t>& C, uint32
 // Shared models across components, indexed by an expected magnitude built
 // from a per-component running mean and the gate vertices' residuals.
 double score_shared(const std::vector<Event>& ev, const std::vector<int32_t>& C, uint32_t N, int wm, int wn, int wp,
-                    int shift, int groups) {
+                    int shift, int groups, int extra = 0) {
   const int kBuckets = 24;
-  std::vector<IntModel> seed(N), models(size_t(kBuckets) * groups);
+  std::vector<IntModel> seed(N), models(size_t(kBuckets) * groups * 3);
+  std::vector<uint32_t> activity(C.size() / std::max(N, 1u), 0);
+  ActivityTracker tr;
+  std::vector<int32_t> rv(N);
   std::vector<int32_t> res(C.size(), 0);
   std::vector<uint32_t> mean(N, 16);
   BitCost cost;
@@ -115,9 +149,15 @@ double score_shared(const std::vector<Event>& ev, const std::vector<int32_t>& C,
       continue;
     }
     const int32_t *A = C.data() + size_t(e.a) * N, *B = C.data() + size_t(e.b) * N, *Cc = C.data() + size_t(e.c) * N;
+    int act = extra == 1 ? tr.bucket(activity[e.a], activity[e.b], activity[e.c]) : 0;
     uint64_t prev_scaled = 0;
     for (uint32_t j = 0; j < N; ++j) {
-      int32_t r = int32_t(row[j] - gate_prediction(A, B, Cc, j, GateWeights{}));
+      int64_t sgn0 = int64_t(res[size_t(e.a) * N + j]) + res[size_t(e.b) * N + j] - res[size_t(e.c) * N + j];
+      int64_t corr = 0;
+      if (extra == 4) corr = floor_div(sgn0 + 2, 4);
+      if (extra == 5) corr = floor_div(sgn0 + 1, 2);
+      if (extra == 6) corr = floor_div(3 * sgn0 + 4, 8);
+      int32_t r = int32_t(row[j] - gate_prediction(A, B, Cc, j, e.w) - corr);
       uint64_t nb = mag(res[size_t(e.a) * N + j]) + mag(res[size_t(e.b) * N + j]) + mag(res[size_t(e.c) * N + j]);
       // expected |r| in 1/16 units
       uint64_t est = (wm * uint64_t(mean[j]) + wn * nb * 16 / 3 + wp * prev_scaled) / uint64_t(wm + wn + wp);
@@ -125,13 +165,39 @@ double score_shared(const std::vector<Event>& ev, const std::vector<int32_t>& C,
       uint64_t x = est;
       while (x >= 2 && b < kBuckets - 2) { x = (x * 181) >> 8; ++b; }  // half-octave steps
       int g = groups == 1 ? 0 : (j < 4 ? 0 : (j < 16 || groups == 2 ? 1 : 2));
-      encode_int(cost, models[size_t(g) * kBuckets + b], r);
-      res[size_t(e.v) * N + j] = r;
+      IntModel& mdl = models[(size_t(g) * 3 + act) * kBuckets + b];
+      if (extra >= 2) {
+        // sign from the neighbours' residual signs
+        int64_t sgn = int64_t(res[size_t(e.a) * N + j]) + res[size_t(e.b) * N + j] - res[size_t(e.c) * N + j];
+        if (extra >= 4) sgn -= 2 * corr;
+        int sc = sgn > 0 ? 1 : (sgn < 0 ? 2 : 0);
+        if (extra == 3) sc = sgn < -2 ? 0 : sgn < 0 ? 1 : sgn == 0 ? 2 : sgn <= 2 ? 3 : 4;
+        cost.encode(mdl.nonzero, r != 0);
+        if (r != 0) {
+          cost.encode(models[sc].sign, r < 0);
+          uint32_t mg = uint32_t(r < 0 ? -int64_t(r) : r);
+          int ee = bit_length(mg) - 1;
+          for (int i = 0; i < ee; ++i) cost.encode(mdl.prefix[i], 1);
+          if (ee < kMaxExpBits) cost.encode(mdl.prefix[ee], 0);
+          if (ee > 0) {
+            uint32_t rest = mg - (1u << ee);
+            cost.encode(mdl.top[ee], int((rest >> (ee - 1)) & 1));
+            if (ee > 1) cost.encode_direct(0, ee - 1);
+          }
+        }
+      } else {
+        encode_int(cost, mdl, r);
+      }
+      rv[j] = r;
+      res[size_t(e.v) * N + j] = int32_t(r + corr);
       uint64_t m16 = mag(r) * 16;
       prev_scaled = mean[j] ? m16 * (j + 1 < N ? mean[j + 1] : mean[j]) / mean[j] : m16;
       mean[j] = uint32_t(int64_t(mean[j]) + ((int64_t(m16) - int64_t(mean[j])) >> shift));
       if (mean[j] < 1) mean[j] = 1;
     }
+    uint32_t a = activity_of(rv.data(), N);
+    activity[e.v] = a;
+    tr.add(a);
   }
   return cost.bits();
 }
@@ -208,9 +274,30 @@ double basis_bits(const CodedBasis& cb, uint32_t D, uint32_t N, int variant) {
       encode_temporal(cost, m, v.data(), D, order);
     } else if (variant == 1) {
       encode_temporal(cost, shared, v.data(), D, order);
+    } else if (variant == 3 || variant == 4) {
+      // Shared models indexed by an expected magnitude: the channel's last
+      // residual, the previous axis at this time, and a running mean.
+      static std::vector<IntModel> models(24 * 2);
+      static uint32_t mean = 16;
+      if (j == 0) { models.assign(24 * 2, IntModel()); mean = 16; }
+      int32_t last[3] = {0, 0, 0};
+      int32_t prev_axis = 0;
+      for (uint32_t i = 0; i < D; ++i) {
+        int64_t x = v[i] - temporal_prediction(v.data(), i, order);
+        uint64_t m1 = uint64_t(std::llabs(last[i % 3])) * 16, m2 = uint64_t(std::llabs(prev_axis)) * 16;
+        uint64_t est = variant == 3 ? (2 * mean + m1 + m2) / 4 : (mean + 2 * m1 + m2) / 4;
+        int b = 0;
+        while (est >= 2 && b < 22) { est = (est * 181) >> 8; ++b; }
+        encode_int(cost, models[b], int32_t(x));
+        uint64_t a16 = uint64_t(std::llabs(x)) * 16;
+        mean = uint32_t(int64_t(mean) + floor_div(int64_t(a16) - int64_t(mean), 16));
+        if (mean < 1) mean = 1;
+        last[i % 3] = int32_t(x);
+        prev_axis = int32_t(x);
+      }
     } else if (variant == 2) {
       // Order 3 prediction where it helps.
-      TemporalModels m;
+      OldTemporal m;
       int32_t last[3] = {0, 0, 0};
       for (uint32_t i = 0; i < D; ++i) {
         int64_t p = temporal_prediction(v.data(), i, order);
@@ -222,6 +309,48 @@ double basis_bits(const CodedBasis& cb, uint32_t D, uint32_t N, int variant) {
     }
   }
   return cost.bits();
+}
+
+// DCT-II (orthonormal) per channel of each basis vector, quantised with the
+// same step: rate and squared error against the time-domain coder.
+void basis_dct(const Pca& pca, const CodedBasis& cb, uint32_t N, double q) {
+  const uint32_t D = pca.dim, T = D / 3;
+  BitCost cost_t, cost_d;
+  double err_t = 0, err_d = 0;
+  std::vector<IntModel> tm(24), dm(8 * 3);
+  for (uint32_t j = 0; j < N; ++j) {
+    float step;
+    std::memcpy(&step, &cb.basis_section[5 * j], 4);
+    std::vector<int32_t> vt(D);
+    for (uint32_t r = 0; r < D; ++r) {
+      double x = pca.vectors(r, j) * q;
+      vt[r] = int32_t(std::lround(x / step));
+      err_t += (x - vt[r] * double(step)) * (x - vt[r] * double(step)) * pca.values[j] / (q * q);
+    }
+    static TemporalModels m;
+    if (j == 0) m = TemporalModels();
+    encode_temporal(cost_t, m, vt.data(), D, cb.basis_section[5 * j + 4]);
+    for (int a = 0; a < 3; ++a) {
+      std::vector<double> x(T), c(T);
+      for (uint32_t t = 0; t < T; ++t) x[t] = pca.vectors(3 * t + a, j) * q;
+      for (uint32_t k = 0; k < T; ++k) {
+        double sum = 0;
+        for (uint32_t t = 0; t < T; ++t) sum += x[t] * std::cos(M_PI * k * (2 * t + 1) / (2.0 * T));
+        c[k] = sum * std::sqrt((k == 0 ? 1.0 : 2.0) / T);
+      }
+      int32_t prev = 0;
+      for (uint32_t k = 0; k < T; ++k) {
+        int32_t qi = int32_t(std::lround(c[k] / step));
+        err_d += (c[k] - qi * double(step)) * (c[k] - qi * double(step)) * pca.values[j] / (q * q);
+        int band = std::min(7, bit_length(k));
+        int pc = prev_bucket(prev);
+        encode_int(cost_d, dm[size_t(band) * 3 + pc], qi);
+        prev = qi;
+      }
+    }
+  }
+  std::printf("  basis time-domain %.0f bytes err %.4g | DCT %.0f bytes err %.4g\n", cost_t.bits() / 8, err_t,
+              cost_d.bits() / 8, err_d);
 }
 
 }  // namespace
@@ -247,7 +376,7 @@ int main(int argc, char** argv) {
   int q8 = int(std::lround(std::atof(argv[3]) * 256));
   EncodeOptions o;
   Configuration cfg = configure(pr, pca, N, q8, o, nullptr, 0);
-  Recorder rec{&cfg, {}};
+  Recorder rec{&cfg, m.base.data(), {}};
   std::vector<uint8_t> tri_done(pr.adj.triangle_count), known(pr.V);
   std::vector<uint32_t> queue(6 * size_t(pr.adj.triangle_count) + 1), wh(pr.V), wg(6 * size_t(pr.adj.triangle_count)),
       wn(6 * size_t(pr.adj.triangle_count));
@@ -288,13 +417,14 @@ int main(int argc, char** argv) {
     std::printf("  geometric mode %d %9.0f bytes %+.2f%%  sum r^2 %.4g\n", mode, bits / 8, 100 * (bits / base - 1), sq);
   }
   struct S { int wm, wn, wp, shift, groups; };
-  for (S v : {S{1, 0, 0, 4, 1}, S{1, 1, 0, 4, 1}, S{1, 1, 1, 4, 1}, S{2, 1, 1, 4, 1}, S{1, 2, 1, 4, 1}, S{1, 1, 2, 4, 1},
-              S{1, 1, 1, 5, 1}, S{1, 1, 1, 3, 1}, S{1, 1, 1, 4, 2}, S{1, 1, 1, 4, 3}, S{1, 2, 2, 4, 3}}) {
-    double bits = score_shared(rec.events, C, N, v.wm, v.wn, v.wp, v.shift, v.groups);
-    std::printf("  shared wm=%d wn=%d wp=%d shift=%d groups=%d %9.0f bytes  %+.2f%%\n", v.wm, v.wn, v.wp, v.shift, v.groups,
-                bits / 8, 100 * (bits / base - 1));
+  for (int extra = 2; extra < 7; ++extra)
+  for (S v : {S{1, 2, 1, 4, 3}}) {
+    double bits = score_shared(rec.events, C, N, v.wm, v.wn, v.wp, v.shift, v.groups, extra);
+    std::printf("  shared wm=%d wn=%d wp=%d shift=%d groups=%d extra=%d %9.0f bytes  %+.2f%%\n", v.wm, v.wn, v.wp, v.shift, v.groups,
+                extra, bits / 8, 100 * (bits / base - 1));
   }
-  for (int bv = 0; bv < 3; ++bv)
+  basis_dct(pca, cfg.basis, N, q_of(pr, q8));
+  for (int bv = 0; bv < 5; ++bv)
     std::printf("  basis variant %d: %.0f bytes\n", bv, basis_bits(cfg.basis, pca.dim, N, bv) / 8);
   return 0;
 }

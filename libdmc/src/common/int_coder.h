@@ -27,12 +27,13 @@ inline int bit_length(uint32_t v) {
 }
 
 // |value| must be below 2^(kMaxExpBits + 1). Coder is RangeEncoder or
-// BitCost (same decisions, model updates and cost, no bytes).
+// BitCost (same decisions, model updates and cost, no bytes). The sign may
+// come from a model of its own context.
 template <typename Coder>
-inline void encode_int(Coder& enc, IntModel& m, int32_t value) {
+inline void encode_signed(Coder& enc, IntModel& m, BitModel& sign, int32_t value) {
   enc.encode(m.nonzero, value != 0);
   if (value == 0) return;
-  enc.encode(m.sign, value < 0);
+  enc.encode(sign, value < 0);
   uint32_t mag = value < 0 ? uint32_t(-int64_t(value)) : uint32_t(value);
   // Exp-Golomb of mag - 1: exponent e = bit_length(mag) - 1.
   int e = bit_length(mag) - 1;
@@ -45,10 +46,15 @@ inline void encode_int(Coder& enc, IntModel& m, int32_t value) {
   }
 }
 
+template <typename Coder>
+inline void encode_int(Coder& enc, IntModel& m, int32_t value) {
+  encode_signed(enc, m, m.sign, value);
+}
+
 // Never fails: any bit pattern decodes to some value below 2^(kMaxExpBits+1).
-inline int32_t decode_int(RangeDecoder& dec, IntModel& m) {
+inline int32_t decode_signed(RangeDecoder& dec, IntModel& m, BitModel& sign) {
   if (!dec.decode(m.nonzero)) return 0;
-  int negative = dec.decode(m.sign);
+  int negative = dec.decode(sign);
   int e = 0;
   while (e < kMaxExpBits && dec.decode(m.prefix[e])) ++e;
   uint32_t mag = 1u << e;
@@ -58,6 +64,30 @@ inline int32_t decode_int(RangeDecoder& dec, IntModel& m) {
     mag += rest;
   }
   return negative ? -int32_t(mag) : int32_t(mag);
+}
+
+inline int32_t decode_int(RangeDecoder& dec, IntModel& m) { return decode_signed(dec, m, m.sign); }
+
+inline uint32_t magnitude(int32_t v) { return v < 0 ? uint32_t(-int64_t(v)) : uint32_t(v); }
+
+// Scale-free contexts: an expected magnitude (in 1/16 units) maps to one of
+// kMagnitudeBuckets half-octave buckets, so one set of adaptive models
+// serves signals of every scale and learns from all of them at once.
+constexpr int kMagnitudeBuckets = 24;
+inline int magnitude_bucket(uint64_t expected16) {
+  int b = 0;
+  while (expected16 >= 2 && b < kMagnitudeBuckets - 2) {
+    expected16 = (expected16 * 181) >> 8;
+    ++b;
+  }
+  return b;
+}
+
+// Running mean of |x| in 1/16 units: m += (16 |x| - m) / 16, floored, >= 1.
+inline uint32_t update_mean(uint32_t mean, int32_t x) {
+  int64_t d = int64_t(magnitude(x)) * 16 - int64_t(mean);
+  int64_t m = int64_t(mean) + (d >= 0 ? d / 16 : -((-d + 15) / 16));
+  return m < 1 ? 1u : uint32_t(m);
 }
 
 }  // namespace dmc

@@ -1,10 +1,12 @@
 // Context modelling of feature-vector residuals (spec/bitstream.md,
-// "Residuals"). Each PCA component has its own adaptive models, split by two
-// local measures of how hard the vertex is to predict: the magnitude of the
-// previous component's residual at the same vertex (prediction failures are
-// correlated across components), and the recent residual activity at the
-// gate's three known vertices relative to the running mean (hard regions of
-// a mesh are contiguous).
+// "Residuals"). Models are shared by all PCA components of a group and
+// indexed by an expected magnitude, so small meshes learn as fast as large
+// ones: the expectation mixes the component's running mean, the residuals of
+// the same component at the gate's three known vertices (hard regions of a
+// mesh are contiguous) and the previous component's residual at this vertex
+// rescaled to this component (prediction failures are correlated across
+// components). The sign is coded in the context of the sign of
+// r1 + r2 - r3 at the gate vertices: residuals are spatially correlated.
 #pragma once
 
 #include <cstdint>
@@ -13,14 +15,18 @@
 
 namespace dmc {
 
-constexpr int kPrevBuckets = 3;
-constexpr int kActivityBuckets = 3;
-constexpr int kResidualContexts = kPrevBuckets * kActivityBuckets;
-constexpr uint32_t kActivityCap = 1u << 20;
+constexpr int kComponentGroups = 3;
+inline int component_group(uint32_t j) { return j < 4 ? 0 : (j < 16 ? 1 : 2); }
 
 struct ResidualModels {
-  IntModel* seed;  // basis_size models: vertices coded without a gate
-  IntModel* gate;  // basis_size * kResidualContexts models
+  IntModel magnitude[kComponentGroups][kMagnitudeBuckets];
+  BitModel sign[kComponentGroups][3];
+  BitModel reference;  // a gate-less vertex names a reference vertex
+};
+
+// Per-component adaptive state, V-independent: N running means.
+struct ResidualState {
+  uint32_t* mean;  // N, in 1/16 units, starting at 16
 };
 
 // A vertex with no known neighbour (a new component's first vertex, an
@@ -33,42 +39,39 @@ inline int reference_bits(uint32_t vertex_count) {
   return n;
 }
 
-inline uint32_t magnitude(int32_t v) { return v < 0 ? uint32_t(-int64_t(v)) : uint32_t(v); }
+// Walks the N components of one gate-predicted vertex, giving the model and
+// sign context of each and absorbing its residual. r1, r2, r3 are the stored
+// residuals of the gate's vertices (zero for vertices reached without a gate).
+class ResidualContexts {
+ public:
+  ResidualContexts(ResidualModels& m, uint32_t* mean, uint32_t n) : m_(m), mean_(mean), n_(n) {}
 
-inline int prev_bucket(int32_t previous) {
-  uint32_t a = magnitude(previous);
-  return a == 0 ? 0 : (a <= 2 ? 1 : 2);
-}
+  void begin() { previous_scaled_ = 0; }
 
-// Running statistics of per-vertex activity (sum of |residual| over the
-// components of a gate-predicted vertex, capped).
-struct ActivityTracker {
-  uint64_t total = 0;
-  uint64_t count = 0;
-
-  int bucket(uint32_t a1, uint32_t a2, uint32_t a3) const {
-    if (count == 0) return 1;
-    uint64_t s = uint64_t(a1) + a2 + a3;
-    uint64_t m3 = 3 * (total / count);
-    if (2 * s < m3) return 0;
-    if (s <= 2 * m3) return 1;
-    return 2;
+  IntModel& model(uint32_t j, int32_t r1, int32_t r2, int32_t r3) {
+    uint64_t nb = uint64_t(magnitude(r1)) + magnitude(r2) + magnitude(r3);
+    uint64_t expected = (uint64_t(mean_[j]) + 2 * (nb * 16 / 3) + previous_scaled_) / 4;
+    return m_.magnitude[component_group(j)][magnitude_bucket(expected)];
   }
-  void add(uint32_t activity) {
-    total += activity;
-    ++count;
+
+  BitModel& sign(uint32_t j, int32_t r1, int32_t r2, int32_t r3) {
+    int64_t s = int64_t(r1) + r2 - r3;
+    return m_.sign[component_group(j)][s > 0 ? 1 : (s < 0 ? 2 : 0)];
   }
+
+  void absorb(uint32_t j, int32_t r) {
+    uint64_t m16 = uint64_t(magnitude(r)) * 16;
+    uint32_t next = j + 1 < n_ ? mean_[j + 1] : mean_[j];
+    previous_scaled_ = m16 * next / mean_[j];
+    if (previous_scaled_ > (uint64_t(1) << 40)) previous_scaled_ = uint64_t(1) << 40;
+    mean_[j] = update_mean(mean_[j], r);
+  }
+
+ private:
+  ResidualModels& m_;
+  uint32_t* mean_;
+  uint32_t n_;
+  uint64_t previous_scaled_ = 0;
 };
-
-inline uint32_t activity_of(const int32_t* residuals, uint32_t n) {
-  uint64_t s = 0;
-  for (uint32_t j = 0; j < n; ++j) s += magnitude(residuals[j]);
-  return s > kActivityCap ? kActivityCap : uint32_t(s);
-}
-
-inline IntModel& gate_model(const ResidualModels& m, uint32_t j, int32_t previous, int activity) {
-  return m.gate[size_t(j) * kResidualContexts + size_t(prev_bucket(previous)) * kActivityBuckets +
-                size_t(activity)];
-}
 
 }  // namespace dmc

@@ -2,6 +2,9 @@
 // per target), as the average trajectory and each basis vector are laid out.
 // Each channel is predicted from its own past (order 0: zero, 1: previous
 // value, 2: linear extrapolation) because these signals are smooth in time.
+// One adaptive context serves a whole section (all basis vectors in turn):
+// its models are indexed by an expected magnitude built from the channel's
+// last residual, the previous residual of the sequence and a running mean.
 #pragma once
 
 #include <cstdint>
@@ -11,10 +14,9 @@
 
 namespace dmc {
 
-constexpr int kTemporalContexts = 3;
-
 struct TemporalModels {
-  IntModel ctx[kTemporalContexts];
+  IntModel bucket[kMagnitudeBuckets];
+  uint32_t mean = 16;
 };
 
 inline int64_t temporal_prediction(const int32_t* values, uint32_t index, int order) {
@@ -25,23 +27,32 @@ inline int64_t temporal_prediction(const int32_t* values, uint32_t index, int or
   return 2 * prev - values[index - 6];
 }
 
-inline int temporal_context(int32_t previous_residual) {
-  uint32_t a = previous_residual < 0 ? uint32_t(-int64_t(previous_residual))
-                                     : uint32_t(previous_residual);
-  return a == 0 ? 0 : (a <= 2 ? 1 : 2);
-}
+struct TemporalState {
+  int32_t last[3] = {0, 0, 0};
+  int32_t previous = 0;
+  int context(const TemporalModels& m, uint32_t i) const {
+    uint64_t e = (uint64_t(m.mean) + 32 * uint64_t(magnitude(last[i % 3])) +
+                  16 * uint64_t(magnitude(previous))) / 4;
+    return magnitude_bucket(e);
+  }
+  void update(TemporalModels& m, uint32_t i, int32_t r) {
+    m.mean = update_mean(m.mean, r);
+    last[i % 3] = r;
+    previous = r;
+  }
+};
 
 // Encodes count values (count a multiple of 3). Returns false if a residual
 // is too large to code.
 template <typename Coder>
 inline bool encode_temporal(Coder& enc, TemporalModels& models, const int32_t* values,
                             uint32_t count, int order) {
-  int32_t last[3] = {0, 0, 0};
+  TemporalState st;
   for (uint32_t i = 0; i < count; ++i) {
     int64_t r = int64_t(values[i]) - temporal_prediction(values, i, order);
     if (r > kMaxCodedMagnitude * 4 || r < -kMaxCodedMagnitude * 4) return false;
-    encode_int(enc, models.ctx[temporal_context(last[i % 3])], int32_t(r));
-    last[i % 3] = int32_t(r);
+    encode_int(enc, models.bucket[st.context(models, i)], int32_t(r));
+    st.update(models, i, int32_t(r));
   }
   return true;
 }
@@ -50,13 +61,13 @@ inline bool encode_temporal(Coder& enc, TemporalModels& models, const int32_t* v
 // allowed magnitude (a corrupt stream).
 inline bool decode_temporal(RangeDecoder& dec, TemporalModels& models, int32_t* values,
                             uint32_t count, int order) {
-  int32_t last[3] = {0, 0, 0};
+  TemporalState st;
   for (uint32_t i = 0; i < count; ++i) {
-    int32_t r = decode_int(dec, models.ctx[temporal_context(last[i % 3])]);
+    int32_t r = decode_int(dec, models.bucket[st.context(models, i)]);
     int64_t v = temporal_prediction(values, i, order) + r;
     if (v > kMaxCodedMagnitude || v < -kMaxCodedMagnitude) return false;
     values[i] = int32_t(v);
-    last[i % 3] = r;
+    st.update(models, i, r);
   }
   return true;
 }

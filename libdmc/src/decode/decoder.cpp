@@ -26,6 +26,7 @@ struct Scratch {
   AdjacencyStorage adjacency;
   TraversalStorage traversal;
   int32_t* features;       // V x N
+  int32_t* residuals;      // V x N, gate residuals (0 for gate-less vertices)
   float* features_f;       // V x N
   int32_t* average_int;    // 3T
   float* average;          // 3T
@@ -33,10 +34,10 @@ struct Scratch {
   float* basis;            // 3T x N
   float* basis_step;       // N
   uint8_t* basis_order;    // N
-  uint32_t* activity;      // V
   uint8_t* offers;         // V
+  uint32_t* means;         // N
   IntModel* seed_models;   // N
-  IntModel* gate_models;   // N x kResidualContexts
+  ResidualModels* residual_models;
   TemporalModels* temporal;
 };
 
@@ -46,6 +47,7 @@ Scratch reserve(Arena& a, const StreamHeader& h) {
   s.adjacency = reserve_adjacency(a, h.vertex_count, N ? h.triangle_count : 0);
   s.traversal = reserve_traversal(a, N ? h.vertex_count : 0, N ? h.triangle_count : 0);
   s.features = a.alloc<int32_t>(V * N);
+  s.residuals = a.alloc<int32_t>(V * N);
   s.features_f = a.alloc<float>(V * N);
   s.average_int = a.alloc<int32_t>(T3);
   s.average = a.alloc<float>(T3);
@@ -53,10 +55,10 @@ Scratch reserve(Arena& a, const StreamHeader& h) {
   s.basis = a.alloc<float>(T3 * N);
   s.basis_step = a.alloc<float>(N);
   s.basis_order = a.alloc<uint8_t>(N);
-  s.activity = a.alloc<uint32_t>(N ? V : 0);
   s.offers = a.alloc<uint8_t>(N ? V : 0);
+  s.means = a.alloc<uint32_t>(N);
   s.seed_models = a.alloc<IntModel>(N);
-  s.gate_models = a.alloc<IntModel>(N * kResidualContexts);
+  s.residual_models = a.alloc<ResidualModels>(1);
   s.temporal = a.alloc<TemporalModels>(1);
   return s;
 }
@@ -108,8 +110,8 @@ bool decode_basis(const uint8_t* p, uint32_t size, uint32_t T3, uint32_t N, Scra
       return err.set(DMC_ERR_CORRUPT, "unknown basis predictor");
   }
   RangeDecoder dec(r.cursor(), r.remaining());
+  reset_models(s.temporal, 1);
   for (uint32_t j = 0; j < N; ++j) {
-    reset_models(s.temporal, 1);
     if (!decode_temporal(dec, *s.temporal, s.basis_int, T3, s.basis_order[j]))
       return err.set(DMC_ERR_CORRUPT, "basis value out of range");
     for (uint32_t i = 0; i < T3; ++i)
@@ -132,19 +134,19 @@ class FeatureDecoder {
         ref_bits_(reference_bits(h.vertex_count)),
         s_(s),
         base_(base),
-        models_{s.seed_models, s.gate_models},
+        contexts_(*s.residual_models, s.means, h.basis_size),
         flags_(flags),
         res_(residuals) {
     reset_models(s.seed_models, N_);
-    reset_models(s.gate_models, size_t(N_) * kResidualContexts);
+    reset_models(s.residual_models, 1);
+    for (uint32_t j = 0; j < N_; ++j) s.means[j] = 16;
     for (BitModel& m : flag_models_) m = BitModel();
-    ref_model_ = BitModel();
     std::memset(s.offers, 0, h.vertex_count);
   }
 
   void seed(uint32_t v, const uint32_t* known, int n) {
     const int32_t* rows[2] = {n > 0 ? row(known[0]) : nullptr, n > 1 ? row(known[1]) : nullptr};
-    if (n == 0 && res_->decode(ref_model_)) {
+    if (n == 0 && res_->decode(s_.residual_models->reference)) {
       uint32_t ref = res_->decode_direct(ref_bits_);
       if (ref >= V_ || !s_.traversal.known[ref]) {
         bad_value_ = true;
@@ -154,9 +156,11 @@ class FeatureDecoder {
       n = 1;
     }
     int32_t* out = row(v);
-    for (uint32_t j = 0; j < N_; ++j)
+    int32_t* res = residual_row(v);
+    for (uint32_t j = 0; j < N_; ++j) {
       store(out, j, seed_prediction(rows, n, j) + decode_int(*res_, s_.seed_models[j]));
-    s_.activity[v] = 0;
+      res[j] = 0;
+    }
   }
 
   bool flag(const Gate& g) {
@@ -176,24 +180,25 @@ class FeatureDecoder {
     if (geometric_)
       w = geometric_weights(base_ + 3 * size_t(g.v1), base_ + 3 * size_t(g.v2), base_ + 3 * size_t(g.v3),
                             base_ + 3 * size_t(g.v4));
-    int bucket = activity_.bucket(s_.activity[g.v1], s_.activity[g.v2], s_.activity[g.v3]);
-    int32_t previous = 0;
-    uint64_t act = 0;
+    const int32_t* r1 = residual_row(g.v1);
+    const int32_t* r2 = residual_row(g.v2);
+    const int32_t* r3 = residual_row(g.v3);
+    int32_t* res = residual_row(g.v4);
+    contexts_.begin();
     for (uint32_t j = 0; j < N_; ++j) {
-      int32_t r = decode_int(*res_, gate_model(models_, j, previous, bucket));
+      int32_t r = decode_signed(*res_, contexts_.model(j, r1[j], r2[j], r3[j]),
+                                contexts_.sign(j, r1[j], r2[j], r3[j]));
       store(out, j, gate_prediction(a, b, c, j, w) + r);
-      previous = r;
-      act += magnitude(r);
+      res[j] = r;
+      contexts_.absorb(j, r);
     }
-    uint32_t activity = act > kActivityCap ? kActivityCap : uint32_t(act);
-    s_.activity[g.v4] = activity;
-    activity_.add(activity);
   }
 
   bool failed() const { return bad_value_; }
 
  private:
   int32_t* row(uint32_t v) { return s_.features + size_t(v) * N_; }
+  int32_t* residual_row(uint32_t v) { return s_.residuals + size_t(v) * N_; }
   void store(int32_t* out, uint32_t j, int64_t value) {
     if (value > kMaxCodedMagnitude || value < -kMaxCodedMagnitude) {
       bad_value_ = true;
@@ -207,12 +212,10 @@ class FeatureDecoder {
   int ref_bits_;
   Scratch& s_;
   const float* base_;
-  ResidualModels models_;
+  ResidualContexts contexts_;
   RangeDecoder* flags_;
   RangeDecoder* res_;
   BitModel flag_models_[3];
-  BitModel ref_model_;
-  ActivityTracker activity_;
   bool bad_value_ = false;
 };
 

@@ -30,10 +30,10 @@ class FeatureEncoder {
         flags_(flags),
         res_(residuals),
         seed_models_(N_),
-        gate_models_(size_t(N_) * kResidualContexts),
-        activity_(p.header.vertex_count, 0),
-        offers_(p.header.vertex_count, 0),
-        residual_(N_) {
+        means_(N_, 16),
+        stored_(size_t(V_) * N_, 0),
+        contexts_(models_, means_.data(), N_),
+        offers_(p.header.vertex_count, 0) {
     known_list_.reserve(V_);
   }
 
@@ -41,7 +41,7 @@ class FeatureEncoder {
     const int32_t* rows[2] = {n > 0 ? row(known[0]) : nullptr, n > 1 ? row(known[1]) : nullptr};
     if (n == 0) {
       uint32_t ref = best_reference(v);
-      res_->encode(ref_model_, ref != kNone);
+      res_->encode(models_.reference, ref != kNone);
       if (ref != kNone) {
         res_->encode_direct(ref, ref_bits_);
         rows[0] = row(ref);
@@ -50,7 +50,6 @@ class FeatureEncoder {
     }
     for (uint32_t j = 0; j < N_; ++j)
       encode_int(*res_, seed_models_[j], int32_t(row(v)[j] - seed_prediction(rows, n, j)));
-    activity_[v] = 0;
     known_list_.push_back(v);
   }
 
@@ -69,17 +68,15 @@ class FeatureEncoder {
     if (geometric_)
       w = geometric_weights(base_ + 3 * size_t(g.v1), base_ + 3 * size_t(g.v2), base_ + 3 * size_t(g.v3),
                             base_ + 3 * size_t(g.v4));
-    for (uint32_t j = 0; j < N_; ++j) residual_[j] = int32_t(d[j] - gate_prediction(a, b, c, j, w));
-    int bucket = tracker_.bucket(activity_[g.v1], activity_[g.v2], activity_[g.v3]);
-    ResidualModels models{seed_models_.data(), gate_models_.data()};
-    int32_t previous = 0;
+    const int32_t *r1 = stored(g.v1), *r2 = stored(g.v2), *r3 = stored(g.v3);
+    int32_t* res = &stored_[size_t(g.v4) * N_];
+    contexts_.begin();
     for (uint32_t j = 0; j < N_; ++j) {
-      encode_int(*res_, gate_model(models, j, previous, bucket), residual_[j]);
-      previous = residual_[j];
+      int32_t r = int32_t(d[j] - gate_prediction(a, b, c, j, w));
+      encode_signed(*res_, contexts_.model(j, r1[j], r2[j], r3[j]), contexts_.sign(j, r1[j], r2[j], r3[j]), r);
+      res[j] = r;
+      contexts_.absorb(j, r);
     }
-    uint32_t act = activity_of(residual_.data(), N_);
-    activity_[g.v4] = act;
-    tracker_.add(act);
     known_list_.push_back(g.v4);
   }
 
@@ -87,6 +84,7 @@ class FeatureEncoder {
 
  private:
   const int32_t* row(uint32_t v) const { return C_ + size_t(v) * N_; }
+  const int32_t* stored(uint32_t v) const { return &stored_[size_t(v) * N_]; }
 
   // The decoded vertex whose features are closest (L1) to v's, if it beats
   // predicting from zero; a bounded, evenly spread sample of candidates.
@@ -119,14 +117,14 @@ class FeatureEncoder {
   const uint8_t* known_;
   Coder* flags_;
   Coder* res_;
-  std::vector<IntModel> seed_models_, gate_models_;
-  std::vector<uint32_t> activity_;
+  std::vector<IntModel> seed_models_;
+  ResidualModels models_;
+  std::vector<uint32_t> means_;
+  std::vector<int32_t> stored_;  // gate residuals, as the decoder keeps them
+  ResidualContexts contexts_;
   std::vector<uint8_t> offers_;
-  std::vector<int32_t> residual_;
   std::vector<uint32_t> known_list_;
   BitModel flag_models_[3];
-  BitModel ref_model_;
-  ActivityTracker tracker_;
 };
 
 struct TraversalBuffers {
