@@ -5,7 +5,9 @@
 #include <nlohmann/json.hpp>
 
 #include "dmc/dmc_encode.h"
+#include "gltf/compare.h"
 #include "gltf/document.h"
+#include "gltf/encode_file.h"
 #include "gltf/morph_file.h"
 
 namespace dmc {
@@ -35,7 +37,8 @@ uint64_t vertex_frames(const std::vector<gltf::MorphFrames>& frames) {
 }  // namespace
 
 int run_encode(const EncodeArgs& a) {
-  EncodeOptions o;
+  gltf::FileOptions fo;
+  EncodeOptions& o = fo.codec;
   if (a.fixed) {
     o.mode = RateMode::kFixed;
     o.quant_bits = a.bits;
@@ -47,19 +50,30 @@ int run_encode(const EncodeArgs& a) {
   }
   o.strategy = uint8_t(a.strategy[1] - '0');
   o.cost = a.cost == "length" ? 0 : 1;
+  o.predictor = a.predictor == "parallelogram" ? 0 : 1;
   o.basis_precision = a.basis_precision;
   o.threads = a.threads;
+  fo.base = a.base == "raw" ? gltf::BaseMode::kRaw : gltf::BaseMode::kDraco;
+  fo.draco_all = a.draco_all;
+  fo.fallback = a.fallback;
+  fo.sparse_animations = !a.keep_animations;
+  fo.target_normals = a.target_normals == "keep"        ? gltf::TargetNormals::kKeep
+                      : a.target_normals == "recompute" ? gltf::TargetNormals::kRecompute
+                                                        : gltf::TargetNormals::kCompress;
+  fo.normal_error_pct = a.normal_error;
+  fo.draco.position_bits = a.draco_position_bits;
+  if (!(a.normal_error > 0)) return fail("--normal-error must be a positive percentage");
 
   gltf::Document doc;
   Status st = gltf::load_document(a.input, &doc);
   if (!st.ok) return fail(st.message);
   uint64_t in_bytes = doc.file_bytes;
   gltf::EncodeReport report;
-  st = gltf::encode_document(&doc, o, &report);
+  st = gltf::encode_document(&doc, fo, &report);
   if (!st.ok) return fail(a.input + ": " + st.message);
   std::vector<uint8_t> bytes;
-  st = gltf::serialise_document(doc, a.output.size() < 5 || a.output.substr(a.output.size() - 5) != ".gltf",
-                                &bytes);
+  bool glb = a.output.size() < 5 || a.output.substr(a.output.size() - 5) != ".gltf";
+  st = gltf::serialise_document(doc, glb, &bytes);
   if (!st.ok) return fail(st.message);
   st = gltf::write_file_atomic(a.output, bytes);
   if (!st.ok) return fail(st.message);
@@ -67,6 +81,10 @@ int run_encode(const EncodeArgs& a) {
   uint64_t vf = 0;
   for (const auto& p : report.primitives) vf += uint64_t(p.stats.vertex_count) * (p.stats.target_count + 1);
   double bpfv = vf ? 8.0 * double(bytes.size()) / double(vf) : 0.0;
+  auto sections = [](const EncodeStats& s) {
+    return Json{{"header", s.section_bytes[0]}, {"average", s.section_bytes[1]}, {"basis", s.section_bytes[2]},
+                {"flags", s.section_bytes[3]}, {"residuals", s.section_bytes[4]}};
+  };
   if (a.json) {
     Json j;
     j["input"] = a.input;
@@ -77,26 +95,38 @@ int run_encode(const EncodeArgs& a) {
     j["primitives"] = Json::array();
     for (const auto& p : report.primitives) {
       const EncodeStats& s = p.stats;
-      Json sec = {{"header", s.section_bytes[0]}, {"average", s.section_bytes[1]},
-                  {"basis", s.section_bytes[2]}, {"flags", s.section_bytes[3]},
-                  {"residuals", s.section_bytes[4]}};
-      j["primitives"].push_back({{"mesh", p.mesh}, {"primitive", p.primitive},
-                                 {"vertices", s.vertex_count}, {"frames", s.target_count + 1},
-                                 {"basis_size", s.basis_size}, {"quant_bits", s.quant_bits},
-                                 {"kg_error_pct", s.kg_error_pct}, {"max_error", s.max_error},
-                                 {"stream_bytes", s.stream_bytes}, {"section_bytes", sec},
-                                 {"seconds", {{"pca", s.seconds_pca}, {"search", s.seconds_search},
-                                              {"final", s.seconds_final}}}});
+      Json e = {{"mesh", p.mesh}, {"primitive", p.primitive}, {"draco_bytes", p.draco_bytes},
+                {"draco_position_bits", p.draco_position_bits}};
+      if (s.vertex_count) {
+        e.update({{"vertices", s.vertex_count}, {"frames", s.target_count + 1}, {"basis_size", s.basis_size},
+                  {"quant_bits", s.quant_bits}, {"kg_error_pct", s.kg_error_pct}, {"max_error", s.max_error},
+                  {"stream_bytes", s.stream_bytes}, {"section_bytes", sections(s)},
+                  {"seconds", {{"pca", s.seconds_pca}, {"search", s.seconds_search}, {"final", s.seconds_final}}}});
+      }
+      for (const auto& x : p.extra)
+        e["streams"][x.first] = {{"stream_bytes", x.second.stream_bytes}, {"kg_error_pct", x.second.kg_error_pct},
+                                 {"basis_size", x.second.basis_size}};
+      j["primitives"].push_back(e);
     }
     j["notes"] = report.notes;
+    j["animation_bytes_saved"] = report.animation_bytes_saved;
     std::printf("%s\n", j.dump().c_str());
   } else if (!a.quiet) {
     for (const auto& p : report.primitives) {
       const EncodeStats& s = p.stats;
+      if (!s.vertex_count) {
+        std::printf("mesh %d primitive %d: base mesh Draco-compressed (%d-bit positions, %llu bytes)\n", p.mesh,
+                    p.primitive, p.draco_position_bits, (unsigned long long)p.draco_bytes);
+        continue;
+      }
       std::printf("mesh %d primitive %d: %u vertices, %u frames, N=%u k=%.2f: KG error %.4f%%, "
-                  "max error %.4g, stream %llu bytes\n",
+                  "max error %.4g, stream %llu bytes",
                   p.mesh, p.primitive, s.vertex_count, s.target_count + 1, s.basis_size, s.quant_bits,
                   s.kg_error_pct, s.max_error, (unsigned long long)s.stream_bytes);
+      if (p.draco_bytes)
+        std::printf(", Draco base %llu bytes (%d-bit positions)", (unsigned long long)p.draco_bytes,
+                    p.draco_position_bits);
+      std::printf("\n");
     }
     for (const auto& n : report.notes) std::printf("note: %s\n", n.c_str());
     if (report.primitives.empty()) std::printf("note: no primitive has POSITION morph targets\n");
@@ -129,36 +159,19 @@ int run_compare(const CompareArgs& a) {
   if (!st.ok) return fail(a.original + ": " + st.message);
   st = gltf::extract_frames(cand, &fc);
   if (!st.ok) return fail(a.candidate + ": " + st.message);
-  if (fo.empty()) return fail(a.original + ": no primitive has POSITION morph targets");
-  std::map<std::pair<int, int>, const gltf::MorphFrames*> by_index;
-  for (const auto& f : fc) by_index[{f.mesh, f.primitive}] = &f;
-  FrameError total;
-  uint32_t vertices = 0, frames = 0;
-  for (const auto& o : fo) {
-    auto it = by_index.find({o.mesh, o.primitive});
-    std::string w = "mesh " + std::to_string(o.mesh) + " primitive " + std::to_string(o.primitive);
-    if (it == by_index.end()) return fail(a.candidate + ": " + w + " has no morph targets");
-    const gltf::MorphFrames& c = *it->second;
-    if (c.vertex_count != o.vertex_count || c.target_count != o.target_count)
-      return fail(w + ": candidate has " + std::to_string(c.vertex_count) + " vertices and " +
-                  std::to_string(c.target_count) + " targets, original " +
-                  std::to_string(o.vertex_count) + " and " + std::to_string(o.target_count));
-    total.add(frame_error(o.vertex_count, o.target_count, o.base.data(), o.targets.data(),
-                          c.base.data(), c.targets.data()));
-    vertices += o.vertex_count;
-    frames = std::max(frames, o.target_count + 1);
-  }
-  uint64_t vf = vertex_frames(fo);
-  double bpfv = 8.0 * double(cand.file_bytes) / double(vf);
+  gltf::Comparison c;
+  st = gltf::compare_frames(fo, fc, &c);
+  if (!st.ok) return fail(a.candidate + ": " + st.message);
+  double bpfv = 8.0 * double(cand.file_bytes) / double(c.vertex_frames);
   if (a.json) {
-    Json j = {{"vertices", vertices}, {"frames", frames}, {"bytes", cand.file_bytes},
-              {"bpfv", bpfv}, {"kg_error_pct", total.kg_pct()}, {"max_error", total.max_error},
-              {"primitives", fo.size()}};
+    Json j = {{"vertices", c.vertices}, {"frames", c.frames}, {"bytes", cand.file_bytes},
+              {"bpfv", bpfv}, {"kg_error_pct", c.error.kg_pct()}, {"max_error", c.error.max_error},
+              {"primitives", c.primitives}, {"vertices_matched_by_trajectory", c.reordered}};
     std::printf("%s\n", j.dump().c_str());
   } else {
-    std::printf("vertices %u, frames %u, %llu bytes, %.4f bpfv, KG error %.5f%%, max error %.6g\n",
-                vertices, frames, (unsigned long long)cand.file_bytes, bpfv, total.kg_pct(),
-                total.max_error);
+    std::printf("vertices %u, frames %u, %llu bytes, %.4f bpfv, KG error %.5f%%, max error %.6g%s\n", c.vertices,
+                c.frames, (unsigned long long)cand.file_bytes, bpfv, c.error.kg_pct(), c.error.max_error,
+                c.reordered ? " (vertices matched by trajectory)" : "");
   }
   return 0;
 }

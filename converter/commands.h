@@ -13,9 +13,13 @@ struct EncodeArgs {
   double error_pct = 0.05;
   double bits = 0;
   unsigned basis = 0;
-  std::string strategy = "s2", cost = "entropy";
+  std::string strategy = "s2", cost = "entropy", predictor = "geometric";
   double basis_precision = 1.0;
   int threads = 0;
+  std::string base = "draco", target_normals = "compress";
+  bool draco_all = false, fallback = false, keep_animations = false;
+  double normal_error = 1.0;
+  int draco_position_bits = 0;
   bool json = false, quiet = false;
   bool error_given = false, fixed = false;
 };

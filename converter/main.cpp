@@ -37,6 +37,23 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"s0", "s1", "s2", "s3"}));
   e->add_option("--cost", enc.cost, "gate cost: length (K_l) or entropy (K_e, default)")
       ->check(CLI::IsMember({"length", "entropy"}));
+  e->add_option("--predictor", enc.predictor,
+                "feature prediction: geometric (default, uses the base positions) or parallelogram")
+      ->check(CLI::IsMember({"geometric", "parallelogram"}));
+  e->add_option("--base", enc.base, "base mesh storage: draco (default) or raw")
+      ->check(CLI::IsMember({"draco", "raw"}));
+  e->add_option("--draco-position-bits", enc.draco_position_bits,
+                "Draco position quantisation (default: chosen from the error target)")
+      ->check(CLI::Range(4, 24));
+  e->add_flag("--draco-all", enc.draco_all, "also Draco-compress primitives without morph targets");
+  e->add_flag("--fallback", enc.fallback,
+              "also keep float32 targets so viewers without the dmc plugin play the file");
+  e->add_option("--target-normals", enc.target_normals,
+                "target NORMAL/TANGENT: compress (default), keep (uncompressed) or recompute (dropped)")
+      ->check(CLI::IsMember({"compress", "keep", "recompute"}));
+  e->add_option("--normal-error", enc.normal_error, "KG error target for target normals in percent (default 1)");
+  e->add_flag("--keep-animations", enc.keep_animations,
+              "leave weight animation tracks as they are (default: stored as sparse accessors, losslessly)");
   e->add_option("--basis-precision", enc.basis_precision,
                 "scale of basis/average steps relative to the balance point (default 1)");
   e->add_option("--threads", enc.threads, "worker threads (default: all cores)");

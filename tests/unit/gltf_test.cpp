@@ -7,7 +7,9 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "gltf/compare.h"
 #include "gltf/document.h"
+#include "gltf/encode_file.h"
 #include "gltf/morph_file.h"
 #include "test_meshes.h"
 
@@ -46,8 +48,8 @@ TEST(Gltf, EncodedFileLayout) {
   gltf::Document doc;
   ASSERT_TRUE(gltf::load_document(sample("blob-moon.glb"), &doc).ok);
   Json original = doc.json;
-  EncodeOptions o;
-  o.error_pct = 0.05;
+  gltf::FileOptions o;
+  o.codec.error_pct = 0.05;
   gltf::EncodeReport report;
   ASSERT_TRUE(gltf::encode_document(&doc, o, &report).ok);
   ASSERT_EQ(report.primitives.size(), 1u);
@@ -57,8 +59,8 @@ TEST(Gltf, EncodedFileLayout) {
   gltf::Document back;
   ASSERT_TRUE(gltf::load_document(dir.file("out.glb"), &back).ok);
   const Json& j = back.json;
-  EXPECT_EQ(j["extensionsUsed"], Json::array({gltf::kExtension}));
-  EXPECT_EQ(j["extensionsRequired"], Json::array({gltf::kExtension}));
+  EXPECT_EQ(j["extensionsUsed"], Json::array({gltf::kExtension, gltf::kDraco}));
+  EXPECT_EQ(j["extensionsRequired"], Json::array({gltf::kExtension, gltf::kDraco}));
   const Json& prim = j["meshes"][0]["primitives"][0];
   ASSERT_TRUE(prim["extensions"][gltf::kExtension]["bufferView"].is_number_integer());
   for (const Json& t : prim["targets"]) {
@@ -75,18 +77,35 @@ TEST(Gltf, EncodedFileLayout) {
   EXPECT_EQ(j["meshes"][0]["extras"], original["meshes"][0]["extras"]);
   EXPECT_EQ(j["meshes"][0]["weights"], original["meshes"][0]["weights"]);
   EXPECT_EQ(prim["attributes"], original["meshes"][0]["primitives"][0]["attributes"]);
-  std::vector<float> a_times, b_times;
-  int input = original["animations"][0]["samplers"][0]["input"];
+  const Json& draco = prim["extensions"][gltf::kDraco];
+  EXPECT_TRUE(draco["bufferView"].is_number_integer());
+  EXPECT_TRUE(draco["attributes"].contains("POSITION"));
+  EXPECT_FALSE(j["accessors"][prim["attributes"]["POSITION"].get<size_t>()].contains("bufferView"));
+  EXPECT_FALSE(j["accessors"][prim["indices"].get<size_t>()].contains("bufferView"));
+
   gltf::Document orig_doc;
   ASSERT_TRUE(gltf::load_document(sample("blob-moon.glb"), &orig_doc).ok);
-
   std::vector<gltf::MorphFrames> fo, fc;
   ASSERT_TRUE(gltf::extract_frames(orig_doc, &fo).ok);
   ASSERT_TRUE(gltf::extract_frames(back, &fc).ok);
-  FrameError e = frame_error(fo[0].vertex_count, fo[0].target_count, fo[0].base.data(), fo[0].targets.data(),
-                             fc[0].base.data(), fc[0].targets.data());
-  EXPECT_LE(e.kg_pct(), 0.05);
-  (void)input;
+  gltf::Comparison c;
+  ASSERT_TRUE(gltf::compare_frames(fo, fc, &c).ok);
+  EXPECT_LE(c.error.kg_pct(), 0.05);
+  EXPECT_NEAR(c.error.kg_pct(), report.primitives[0].stats.kg_error_pct, 1e-4);
+}
+
+TEST(Gltf, RawBaseKeepsAccessors) {
+  gltf::Document doc;
+  ASSERT_TRUE(gltf::load_document(sample("wave-sheet.glb"), &doc).ok);
+  Json original = doc.json;
+  gltf::FileOptions o;
+  o.base = gltf::BaseMode::kRaw;
+  gltf::EncodeReport report;
+  ASSERT_TRUE(gltf::encode_document(&doc, o, &report).ok);
+  const Json& prim = doc.json["meshes"][0]["primitives"][0];
+  EXPECT_FALSE(prim["extensions"].contains(gltf::kDraco));
+  EXPECT_EQ(doc.json["extensionsRequired"], Json::array({gltf::kExtension}));
+  EXPECT_EQ(doc.json["accessors"][0], original["accessors"][0]);  // the base POSITION, untouched
 }
 
 TEST(Gltf, DecodeGivesPlainFile) {
@@ -106,6 +125,8 @@ TEST(Gltf, DecodeGivesPlainFile) {
   ASSERT_TRUE(gltf::extract_frames(c, &fc).ok);
   ASSERT_TRUE(gltf::extract_frames(d, &fd).ok);
   EXPECT_EQ(fc[0].targets, fd[0].targets);
+  EXPECT_EQ(fc[0].base, fd[0].base);
+  EXPECT_EQ(fc[0].triangles, fd[0].triangles);
   // Decoding to .gltf (embedded buffer) works as well.
   ASSERT_EQ(run("decode " + dir.file("c.glb") + " -o " + dir.file("d.gltf")), 0);
   gltf::Document g;

@@ -24,10 +24,14 @@ struct MorphPrimitive {
   std::vector<uint32_t> indices;  // 3 per triangle
   std::vector<float> base;        // V x 3, the original base positions
   std::vector<float> targets;     // T x V x 3, displacements from base
-  // The base positions a loader will see (for example after Draco); empty
-  // means exactly |base|. Targets are coded relative to this base, and its
-  // error counts toward the error of frame 0.
+  // The base a loader will see (for example after Draco); empty means
+  // exactly |base|. Targets are coded relative to this base, and its error
+  // counts toward the error of frame 0.
   std::vector<float> decoded_base;
+  // The positions the decoder is given for geometry-guided prediction; empty
+  // means the decoded base (right for POSITION targets; NORMAL targets use
+  // the mesh's positions here and its normals as base).
+  std::vector<float> predictor_positions;
 
   uint32_t target_count() const {
     return vertex_count ? uint32_t(targets.size() / (3 * size_t(vertex_count))) : 0;
@@ -48,11 +52,14 @@ struct EncodeOptions {
   // rate-distortion balance point (1 = equal slopes).
   double basis_precision = 1.0;
   int threads = 0;  // 0: all cores
+  // Run the rate search only and report its choice (no stream is written).
+  bool plan_only = false;
 };
 
 struct EncodeStats {
   uint32_t vertex_count = 0, target_count = 0, basis_size = 0;
   double quant_bits = 0;
+  double quant_step = 0;    // Q = E(l) / 2^k in model units
   double kg_error_pct = 0;  // error the decoder delivers, every frame incl. base
   double max_error = 0;     // largest vertex distance over all frames
   uint64_t section_bytes[DMC_SECTION_COUNT] = {0, 0, 0, 0, 0};

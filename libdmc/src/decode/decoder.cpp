@@ -373,7 +373,7 @@ dmc_result dmc_decode(const void* data, size_t size, dmc_decode_params* p) {
     return DMC_ERR_BUFFER_TOO_SMALL;
   }
   if (h.basis_size > 0) {
-    if (!p->indices || p->index_count != uint64_t(h.triangle_count) * 3) {
+    if ((h.triangle_count > 0 && !p->indices) || p->index_count != uint64_t(h.triangle_count) * 3) {
       p->error_detail = "index count differs from the encoder's";
       return DMC_ERR_CONNECTIVITY_MISMATCH;
     }

@@ -248,6 +248,16 @@ Status encode_morph(const MorphPrimitive& prim, const EncodeOptions& o, std::vec
       return Status::Error("error target is below the error of the base mesh alone");
     Choice c = search(pr, pca, o, budget_sq, &s.candidates_tried);
     s.seconds_search = seconds_since(t1);
+    if (o.plan_only) {
+      s.vertex_count = pr.V;
+      s.target_count = pr.T;
+      s.basis_size = c.n;
+      s.quant_bits = c.q8 / 256.0;
+      s.quant_step = q_of(pr, c.q8);
+      stream->clear();
+      if (stats) *stats = s;
+      return Status::Ok();
+    }
     auto t2 = Clock::now();
     n = c.n;
     q8 = c.q8;
@@ -290,6 +300,7 @@ Status encode_morph(const MorphPrimitive& prim, const EncodeOptions& o, std::vec
   s.target_count = pr.T;
   s.basis_size = n;
   s.quant_bits = q8 / 256.0;
+  s.quant_step = q_of(pr, q8);
   s.kg_error_pct = pr.denom_sq > 0 ? 100.0 * std::sqrt(enc.err_sq / pr.denom_sq) : 0.0;
   s.max_error = enc.max_err;
   s.section_bytes[DMC_SECTION_HEADER] = h.header_bytes;

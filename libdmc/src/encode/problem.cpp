@@ -19,6 +19,8 @@ Status validate(const MorphPrimitive& p) {
     return Status::Error("target data is not a whole number of targets");
   if (!p.decoded_base.empty() && p.decoded_base.size() != V * 3)
     return Status::Error("decoded base has the wrong size");
+  if (!p.predictor_positions.empty() && p.predictor_positions.size() != V * 3)
+    return Status::Error("predictor positions have the wrong size");
   if (p.indices.size() % 3 != 0) return Status::Error("index count is not a multiple of 3");
   for (uint32_t i : p.indices)
     if (i >= V) return Status::Error("triangle index out of range");
@@ -27,7 +29,7 @@ Status validate(const MorphPrimitive& p) {
       if (!std::isfinite(f)) return false;
     return true;
   };
-  if (!finite(p.base) || !finite(p.targets) || !finite(p.decoded_base))
+  if (!finite(p.base) || !finite(p.targets) || !finite(p.decoded_base) || !finite(p.predictor_positions))
     return Status::Error("positions contain NaN or infinity");
   dmc_limits lim;
   dmc_default_limits(&lim);
@@ -43,7 +45,7 @@ void set_up(const MorphPrimitive& p, int threads, Problem* pr) {
   pr->T = T;
   pr->threads = threads;
   const std::vector<float>& dbase = p.decoded_base.empty() ? p.base : p.decoded_base;
-  pr->base = dbase;
+  pr->base = p.predictor_positions.empty() ? dbase : p.predictor_positions;
   pr->disp.resize(size_t(T) * V * 3);
   for (uint32_t t = 0; t < T; ++t)
     for (size_t i = 0; i < size_t(V) * 3; ++i) {

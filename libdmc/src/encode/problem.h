@@ -18,7 +18,7 @@ namespace dmc {
 struct Problem {
   uint32_t V = 0, T = 0;
   std::vector<double> disp;  // T x V x 3, original frames minus the decoded base
-  std::vector<float> base;   // V x 3, the base the decoder will see
+  std::vector<float> base;   // V x 3, positions the decoder is given for prediction
   double base_err_sq = 0, base_max_err = 0;
   double denom_sq = 0;       // ||B - B~||^2 over all F frames
   double mean_edge = 0;      // E(l)

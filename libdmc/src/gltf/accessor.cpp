@@ -64,7 +64,8 @@ Status read_elements(const Document& doc, int view, int64_t offset, int64_t coun
   return Status::Ok();
 }
 
-Status read_doubles(const Document& doc, int index, int components, std::vector<double>* out) {
+Status read_doubles(const Document& doc, int index, int components, std::vector<double>* out,
+                    bool apply_normalized = true) {
   AccessorInfo info;
   Status st = accessor_info(doc, index, &info);
   if (!st.ok) return st;
@@ -75,7 +76,7 @@ Status read_doubles(const Document& doc, int index, int components, std::vector<
   out->assign(size_t(info.count) * components, 0.0);
   if (a.contains("bufferView")) {
     st = read_elements(doc, a["bufferView"].get<int>(), a.value("byteOffset", int64_t(0)), info.count,
-                       components, info.component_type, info.normalized, name(index), out);
+                       components, info.component_type, info.normalized && apply_normalized, name(index), out);
     if (!st.ok) return st;
   }
   if (a.contains("sparse")) {
@@ -90,7 +91,7 @@ Status read_doubles(const Document& doc, int index, int components, std::vector<
                        si.value("componentType", 0), false, name(index) + " sparse indices", &idx);
     if (!st.ok) return st;
     st = read_elements(doc, sv.value("bufferView", -1), sv.value("byteOffset", int64_t(0)), n,
-                       components, info.component_type, info.normalized,
+                       components, info.component_type, info.normalized && apply_normalized,
                        name(index) + " sparse values", &val);
     if (!st.ok) return st;
     for (int64_t i = 0; i < n; ++i) {
@@ -130,6 +131,10 @@ Status read_floats(const Document& doc, int index, int components, std::vector<f
   out->resize(d.size());
   for (size_t i = 0; i < d.size(); ++i) (*out)[i] = float(d[i]);
   return Status::Ok();
+}
+
+Status read_raw_values(const Document& doc, int index, int components, std::vector<double>* out) {
+  return read_doubles(doc, index, components, out, false);
 }
 
 Status read_indices(const Document& doc, int index, std::vector<uint32_t>* out) {

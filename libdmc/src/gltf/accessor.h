@@ -24,6 +24,9 @@ Status accessor_info(const Document& doc, int index, AccessorInfo* info);
 // defines); |components| must match the accessor type.
 Status read_floats(const Document& doc, int index, int components, std::vector<float>* out);
 
+// Reads accessor values as stored: integers exactly, normalized or not.
+Status read_raw_values(const Document& doc, int index, int components, std::vector<double>* out);
+
 // Reads an index accessor (unsigned byte, short or int).
 Status read_indices(const Document& doc, int index, std::vector<uint32_t>* out);
 

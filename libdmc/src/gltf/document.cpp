@@ -157,6 +157,43 @@ Status load_document(const std::string& path, Document* doc) {
   if (doc->json.is_discarded() || !doc->json.is_object())
     return Status::Error(path + ": invalid JSON");
 
+  // tinygltf 2.7 refuses primitives whose indices accessor has no
+  // bufferView, as every KHR_draco_mesh_compression primitive has; dmc only
+  // needs tinygltf to resolve buffers and images, so it gets the document
+  // without those references.
+  bool patched = false;
+  Json for_loader = doc->json;
+  if (for_loader.contains("meshes") && for_loader["meshes"].is_array())
+    for (Json& mesh : for_loader["meshes"])
+      if (mesh.is_object() && mesh.contains("primitives") && mesh["primitives"].is_array())
+        for (Json& prim : mesh["primitives"]) {
+          if (!prim.is_object() || !prim.contains("indices") || !prim["indices"].is_number_integer()) continue;
+          size_t a = prim["indices"].get<size_t>();
+          const Json& accs = member(doc->json, "accessors");
+          if (a < accs.size() && accs[a].is_object() && !accs[a].contains("bufferView")) {
+            prim.erase("indices");
+            patched = true;
+          }
+        }
+  if (patched) {
+    std::string text2 = for_loader.dump();
+    if (doc->from_glb) {
+      while (text2.size() % 4) text2.push_back(' ');
+      uint64_t json_chunk = le32(&file[12]);
+      std::vector<uint8_t> glb(file.begin(), file.begin() + 12);
+      auto put32 = [&](uint32_t v) { for (int i = 0; i < 4; ++i) glb.push_back(uint8_t(v >> (8 * i))); };
+      put32(uint32_t(text2.size()));
+      put32(0x4E4F534Au);
+      glb.insert(glb.end(), text2.begin(), text2.end());
+      glb.insert(glb.end(), file.begin() + long(20 + json_chunk), file.begin() + long(le32(&file[8])));
+      uint32_t total = uint32_t(glb.size());
+      for (int i = 0; i < 4; ++i) glb[8 + i] = uint8_t(total >> (8 * i));
+      file.swap(glb);
+    } else {
+      text = text2;
+    }
+  }
+
   tinygltf::TinyGLTF loader;
   ImageSink sink{doc};
   loader.SetImageLoader(keep_image_bytes, &sink);

@@ -2,54 +2,18 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <limits>
-#include <map>
 
 #include "accessor.h"
 
 namespace dmc {
 namespace gltf {
 
-namespace {
+const char* const kTargetSemantics[3] = {"POSITION", "NORMAL", "TANGENT"};
 
 std::string where(int m, int p) {
   return "mesh " + std::to_string(m) + " primitive " + std::to_string(p);
-}
-
-// How many places reference each accessor; a target accessor shared with
-// anything else cannot lose its data.
-std::map<int64_t, int> accessor_uses(const Json& root) {
-  std::map<int64_t, int> uses;
-  auto count = [&](const Json& v) {
-    if (v.is_number_integer()) ++uses[v.get<int64_t>()];
-  };
-  for (const Json& mesh : member(root, "meshes"))
-    for (const Json& prim : member(mesh, "primitives")) {
-      const Json attrs = prim.value("attributes", Json::object());
-      for (const auto& kv : attrs.items()) count(kv.value());
-      for (const Json& t : member(prim, "targets"))
-        for (const auto& kv : t.items()) count(kv.value());
-      if (prim.contains("indices")) count(prim["indices"]);
-    }
-  for (const Json& anim : member(root, "animations"))
-    for (const Json& s : member(anim, "samplers")) {
-      if (s.contains("input")) count(s["input"]);
-      if (s.contains("output")) count(s["output"]);
-    }
-  for (const Json& skin : member(root, "skins"))
-    if (skin.contains("inverseBindMatrices")) count(skin["inverseBindMatrices"]);
-  for (const Json& node : member(root, "nodes")) {
-    const Json inst = node.value("extensions", Json::object()).value("EXT_mesh_gpu_instancing", Json::object());
-    const Json attrs = inst.value("attributes", Json::object());
-    for (const auto& kv : attrs.items()) count(kv.value());
-  }
-  return uses;
-}
-
-int position_accessor(const Json& prim) {
-  const Json& attrs = prim.value("attributes", Json::object());
-  return attrs.contains("POSITION") && attrs["POSITION"].is_number_integer() ? attrs["POSITION"].get<int>()
-                                                                            : -1;
 }
 
 bool has_position_targets(const Json& prim) {
@@ -58,43 +22,50 @@ bool has_position_targets(const Json& prim) {
   return false;
 }
 
-// Reads the base, the triangles and the POSITION targets of a primitive.
-Status read_morph(const Document& doc, const Json& prim, MorphPrimitive* out) {
-  int pos = position_accessor(prim);
-  if (pos < 0) return Status::Error("no POSITION attribute");
-  if (prim.value("extensions", Json::object()).contains("KHR_draco_mesh_compression"))
-    return Status::Error("Draco-compressed base meshes are not supported yet");
-  AccessorInfo info;
-  Status st = accessor_info(doc, pos, &info);
-  if (!st.ok) return st;
-  if (!info.has_data) return Status::Error("POSITION accessor has no data");
-  out->vertex_count = uint32_t(info.count);
-  st = read_floats(doc, pos, 3, &out->base);
-  if (!st.ok) return Status::Error("POSITION: " + st.message);
-  st = primitive_triangles(doc, prim, out->vertex_count, &out->indices);
-  if (!st.ok) return st;
-  const Json& targets = prim["targets"];
-  out->targets.assign(targets.size() * out->base.size(), 0.0f);
+bool is_compressed(const Json& prim) {
+  const Json& e = member(prim, "extensions");
+  return e.is_object() && e.contains(kExtension);
+}
+
+int stream_view(const Json& prim, const std::string& semantic) {
+  if (!is_compressed(prim)) return -1;
+  const Json& ext = prim["extensions"][kExtension];
+  if (!ext.is_object()) return -1;
+  if (semantic == "POSITION")
+    return ext.contains("bufferView") && ext["bufferView"].is_number_integer() ? ext["bufferView"].get<int>() : -1;
+  const Json& attrs = member(ext, "attributes");
+  if (attrs.is_object() && attrs.contains(semantic) && attrs[semantic].is_number_integer())
+    return attrs[semantic].get<int>();
+  return -1;
+}
+
+Status read_target_attribute(const Document& doc, const Json& prim, const std::string& semantic, uint32_t V,
+                             std::vector<float>* out, bool* present) {
+  const Json& targets = member(prim, "targets");
+  out->assign(targets.size() * size_t(V) * 3, 0.0f);
+  *present = false;
   for (size_t k = 0; k < targets.size(); ++k) {
-    if (!targets[k].contains("POSITION")) continue;
-    int acc = targets[k]["POSITION"].get<int>();
-    AccessorInfo ti;
-    st = accessor_info(doc, acc, &ti);
+    if (!targets[k].is_object() || !targets[k].contains(semantic)) continue;
+    *present = true;
+    int acc = targets[k][semantic].get<int>();
+    AccessorInfo info;
+    Status st = accessor_info(doc, acc, &info);
     if (!st.ok) return st;
-    if (ti.count != info.count)
-      return Status::Error("target " + std::to_string(k) + " has " + std::to_string(ti.count) +
-                           " vertices, the base has " + std::to_string(info.count));
+    if (info.count != int64_t(V))
+      return Status::Error("target " + std::to_string(k) + " " + semantic + " has " + std::to_string(info.count) +
+                           " values, the base has " + std::to_string(V) + " vertices");
+    if (!info.has_data) continue;  // zeros, or data a dmc stream supplies
     std::vector<float> t;
     st = read_floats(doc, acc, 3, &t);
-    if (!st.ok) return Status::Error("target " + std::to_string(k) + ": " + st.message);
-    std::copy(t.begin(), t.end(), out->targets.begin() + long(k * out->base.size()));
+    if (!st.ok) return Status::Error("target " + std::to_string(k) + " " + semantic + ": " + st.message);
+    for (float f : t)
+      if (!std::isfinite(f)) return Status::Error("target " + std::to_string(k) + " " + semantic + " contains NaN or infinity");
+    std::copy(t.begin(), t.end(), out->begin() + long(k * size_t(V) * 3));
   }
-  for (float f : out->base)
-    if (!std::isfinite(f)) return Status::Error("POSITION contains NaN or infinity");
-  for (float f : out->targets)
-    if (!std::isfinite(f)) return Status::Error("a target contains NaN or infinity");
   return Status::Ok();
 }
+
+namespace {
 
 // The shortest decimal that reads back as the same float32, as a JSON number.
 Json short_float(float f) {
@@ -102,6 +73,53 @@ Json short_float(float f) {
   auto res = std::to_chars(buf, buf + sizeof(buf), f);
   return Json::parse(std::string(buf, res.ptr), nullptr, false);
 }
+
+// World matrices (column-major) of the nodes, by walking the node tree.
+std::vector<std::vector<double>> world_matrices(const Json& root) {
+  const Json& nodes = member(root, "nodes");
+  std::vector<std::vector<double>> local(nodes.size(), std::vector<double>(16, 0.0)), world;
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    std::vector<double>& m = local[i];
+    const Json& n = nodes[i];
+    if (n.contains("matrix") && n["matrix"].size() == 16) {
+      for (int k = 0; k < 16; ++k) m[size_t(k)] = n["matrix"][size_t(k)].get<double>();
+      continue;
+    }
+    double t[3] = {0, 0, 0}, q[4] = {0, 0, 0, 1}, s[3] = {1, 1, 1};
+    if (n.contains("translation")) for (int k = 0; k < 3; ++k) t[k] = n["translation"][size_t(k)].get<double>();
+    if (n.contains("rotation")) for (int k = 0; k < 4; ++k) q[k] = n["rotation"][size_t(k)].get<double>();
+    if (n.contains("scale")) for (int k = 0; k < 3; ++k) s[k] = n["scale"][size_t(k)].get<double>();
+    double x = q[0], y = q[1], z = q[2], w = q[3];
+    double r[9] = {1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w),
+                   2 * (x * y - z * w), 1 - 2 * (x * x + z * z), 2 * (y * z + x * w),
+                   2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y)};
+    for (int c = 0; c < 3; ++c)
+      for (int rr = 0; rr < 3; ++rr) m[size_t(c * 4 + rr)] = r[c * 3 + rr] * s[c];
+    for (int k = 0; k < 3; ++k) m[size_t(12 + k)] = t[k];
+    m[15] = 1;
+  }
+  std::vector<int> parent(nodes.size(), -1);
+  for (size_t i = 0; i < nodes.size(); ++i)
+    for (const Json& c : member(nodes[i], "children"))
+      if (c.is_number_integer() && c.get<size_t>() < nodes.size()) parent[c.get<size_t>()] = int(i);
+  world.resize(nodes.size());
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    std::vector<double> m = local[i];
+    int depth = 0;
+    for (int p = parent[i]; p >= 0 && depth < 1000; p = parent[size_t(p)], ++depth) {
+      std::vector<double> out(16, 0.0);
+      const std::vector<double>& a = local[size_t(p)];
+      for (int c = 0; c < 4; ++c)
+        for (int rr = 0; rr < 4; ++rr)
+          for (int k = 0; k < 4; ++k) out[size_t(c * 4 + rr)] += a[size_t(k * 4 + rr)] * m[size_t(c * 4 + k)];
+      m = out;
+    }
+    world[i] = m;
+  }
+  return world;
+}
+
+}  // namespace
 
 void set_bounds(Json& accessor, const float* data, uint32_t V) {
   float lo[3], hi[3];
@@ -145,175 +163,159 @@ Status decode_stream(const uint8_t* data, size_t size, const std::vector<uint32_
   return Status::Ok();
 }
 
-// Base, triangles and stream of a primitive carrying our extension.
-Status read_compressed(const Document& doc, const Json& prim, MorphPrimitive* mp, const uint8_t** data,
-                       size_t* size) {
-  const Json& ext = prim["extensions"][kExtension];
-  if (!ext.is_object() || !ext.contains("bufferView") || !ext["bufferView"].is_number_integer())
-    return Status::Error(std::string(kExtension) + " has no bufferView");
-  Status st = buffer_view_bytes(doc, ext["bufferView"].get<int>(), data, size);
-  if (!st.ok) return st;
-  int pos = position_accessor(prim);
-  if (pos < 0) return Status::Error("no POSITION attribute");
-  AccessorInfo info;
-  st = accessor_info(doc, pos, &info);
-  if (!st.ok) return st;
-  mp->vertex_count = uint32_t(info.count);
-  st = read_floats(doc, pos, 3, &mp->base);
-  if (!st.ok) return st;
-  return primitive_triangles(doc, prim, mp->vertex_count, &mp->indices);
+Status find_streams(const Document& doc, std::vector<StreamRef>* out) {
+  return for_each_primitive(doc.json, [&](int m, int p, const Json& prim) {
+    if (!is_compressed(prim)) return Status::Ok();
+    for (const char* sem : kTargetSemantics) {
+      int view = stream_view(prim, sem);
+      if (view < 0) {
+        if (std::string(sem) == "POSITION")
+          return Status::Error(where(m, p) + ": " + kExtension + " has no bufferView");
+        continue;
+      }
+      StreamRef ref;
+      ref.mesh = m;
+      ref.primitive = p;
+      ref.semantic = sem;
+      Status st = buffer_view_bytes(doc, view, &ref.data, &ref.size);
+      if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
+      out->push_back(ref);
+    }
+    return Status::Ok();
+  });
 }
 
-template <typename F>
-Status for_each_primitive(const Json& root, F&& f) {
-  const Json& meshes = member(root, "meshes");
-  for (size_t m = 0; m < meshes.size(); ++m) {
-    const Json& prims = member(meshes[m], "primitives");
-    for (size_t p = 0; p < prims.size(); ++p) {
-      Status st = f(int(m), int(p), prims[p]);
-      if (!st.ok) return st;
+namespace {
+
+std::vector<uint8_t> pack_values(const std::vector<double>& v, int type) {
+  std::vector<uint8_t> out;
+  for (double x : v) {
+    switch (type) {
+      case 5120: out.push_back(uint8_t(int8_t(x))); break;
+      case 5121: out.push_back(uint8_t(x)); break;
+      case 5122: { int16_t s = int16_t(x); out.push_back(uint8_t(s)); out.push_back(uint8_t(uint16_t(s) >> 8)); break; }
+      case 5123: { uint16_t s = uint16_t(x); out.push_back(uint8_t(s)); out.push_back(uint8_t(s >> 8)); break; }
+      case 5125: { uint32_t s = uint32_t(x); for (int i = 0; i < 4; ++i) out.push_back(uint8_t(s >> (8 * i))); break; }
+      default: { float f = float(x); uint8_t b[4]; std::memcpy(b, &f, 4); out.insert(out.end(), b, b + 4); break; }
     }
   }
-  return Status::Ok();
+  while (out.size() % 4) out.push_back(0);
+  return out;
 }
 
-bool is_compressed(const Json& prim) {
-  return prim.value("extensions", Json::object()).contains(kExtension);
+// Writes a Draco primitive's decoded base into plain accessors.
+Status expand_draco_primitive(Document* doc, Json& prim) {
+  BaseMesh base;
+  Status st = read_base_mesh(*doc, prim, &base);
+  if (!st.ok) return st;
+  Json& accessors = doc->json["accessors"];
+  for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
+    const VertexAttribute* a = base.find(it.key());
+    if (!a) continue;
+    Json& acc = accessors[it->get<size_t>()];
+    if (acc.contains("bufferView")) continue;
+    int type = acc.value("componentType", 5126);
+    acc["bufferView"] = add_buffer_view(doc, pack_values(a->values, type));
+    acc["count"] = base.vertex_count;
+  }
+  std::vector<double> idx(base.triangles.begin(), base.triangles.end());
+  int type = base.vertex_count <= 65535 ? 5123 : 5125;
+  Json ia = {{"bufferView", add_buffer_view(doc, pack_values(idx, type))}, {"componentType", type},
+             {"count", idx.size()}, {"type", "SCALAR"}};
+  if (prim.contains("indices")) accessors[prim["indices"].get<size_t>()] = ia;
+  else {
+    accessors.push_back(ia);
+    prim["indices"] = accessors.size() - 1;
+  }
+  prim["mode"] = 4;
+  prim["extensions"].erase(kDraco);
+  if (prim["extensions"].empty()) prim.erase("extensions");
+  return Status::Ok();
 }
 
 }  // namespace
 
-Status encode_document(Document* doc, const EncodeOptions& options, EncodeReport* report) {
-  if (doc->json.contains("extensionsUsed"))
-    for (const Json& e : doc->json["extensionsUsed"])
-      if (e == kExtension) {
-        Status st = decode_document(doc);
-        if (!st.ok) return st;
-        break;
-      }
-  std::map<int64_t, int> uses = accessor_uses(doc->json);
-  std::vector<std::pair<int, int>> todo;
-  Status st = for_each_primitive(doc->json, [&](int m, int p, const Json& prim) {
-    if (!has_position_targets(prim)) return Status::Ok();
-    for (const Json& t : prim["targets"])
-      if (t.contains("POSITION") && uses[t["POSITION"].get<int64_t>()] > 1) {
-        report->notes.push_back(where(m, p) + ": left as is, its target accessors are shared");
-        return Status::Ok();
-      }
-    todo.emplace_back(m, p);
-    return Status::Ok();
-  });
-  if (!st.ok) return st;
-  bool any = false;
-  for (auto [m, p] : todo) {
-    Json& prim = doc->json["meshes"][size_t(m)]["primitives"][size_t(p)];
-    MorphPrimitive mp;
-    st = read_morph(*doc, prim, &mp);
-    if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
-    std::vector<uint8_t> stream;
-    PrimitiveReport pr;
-    pr.mesh = m;
-    pr.primitive = p;
-    st = encode_morph(mp, options, &stream, &pr.stats);
-    if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
-    std::vector<float> decoded;
-    st = decode_stream(stream.data(), stream.size(), mp.indices, mp.base, mp.vertex_count, mp.target_count(), &decoded);
-    if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
-    int view = add_buffer_view(doc, stream);
-    Json& targets = prim["targets"];
-    for (size_t k = 0; k < targets.size(); ++k) {
-      if (!targets[k].contains("POSITION")) continue;
-      Json& acc = doc->json["accessors"][targets[k]["POSITION"].get<size_t>()];
-      acc.erase("bufferView");
-      acc.erase("byteOffset");
-      acc.erase("sparse");
-      acc.erase("normalized");
-      acc["componentType"] = 5126;
-      set_bounds(acc, decoded.data() + k * size_t(mp.vertex_count) * 3, mp.vertex_count);
-    }
-    prim["extensions"][kExtension] = {{"bufferView", view}};
-    report->primitives.push_back(pr);
-    any = true;
-  }
-  if (any) declare_extension(&doc->json, kExtension, true);
-  return Status::Ok();
-}
-
-Status find_streams(const Document& doc, std::vector<StreamRef>* out) {
-  return for_each_primitive(doc.json, [&](int m, int p, const Json& prim) {
-    if (!is_compressed(prim)) return Status::Ok();
-    StreamRef ref;
-    ref.mesh = m;
-    ref.primitive = p;
-    const Json& ext = prim["extensions"][kExtension];
-    if (!ext.is_object() || !ext.contains("bufferView") || !ext["bufferView"].is_number_integer())
-      return Status::Error(where(m, p) + ": " + kExtension + " has no bufferView");
-    Status st = buffer_view_bytes(doc, ext["bufferView"].get<int>(), &ref.data, &ref.size);
-    if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
-    out->push_back(ref);
-    return Status::Ok();
-  });
-}
-
-Status decode_document(Document* doc) {
-  std::vector<std::pair<int, int>> todo;
+Status decode_document(Document* doc, bool expand_draco) {
+  std::vector<std::pair<int, int>> todo, draco;
   Status st = for_each_primitive(doc->json, [&](int m, int p, const Json& prim) {
     if (is_compressed(prim)) todo.emplace_back(m, p);
+    const Json& e = member(prim, "extensions");
+    if (expand_draco && e.is_object() && e.contains(kDraco)) draco.emplace_back(m, p);
     return Status::Ok();
   });
   if (!st.ok) return st;
   for (auto [m, p] : todo) {
     Json& prim = doc->json["meshes"][size_t(m)]["primitives"][size_t(p)];
-    MorphPrimitive mp;
-    const uint8_t* data;
-    size_t size;
-    st = read_compressed(*doc, prim, &mp, &data, &size);
+    BaseMesh base;
+    st = read_base_mesh(*doc, prim, &base);
     if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
+    std::vector<float> positions = base.positions();
     Json& targets = prim["targets"];
-    std::vector<float> decoded;
-    st = decode_stream(data, size, mp.indices, mp.base, mp.vertex_count, uint32_t(targets.size()), &decoded);
-    if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
-    const size_t stride = size_t(mp.vertex_count) * 3;
-    for (size_t k = 0; k < targets.size(); ++k) {
-      if (!targets[k].contains("POSITION")) continue;
-      std::vector<uint8_t> bytes(stride * 4);
-      std::memcpy(bytes.data(), decoded.data() + k * stride, bytes.size());
-      int view = add_buffer_view(doc, bytes);
-      Json& acc = doc->json["accessors"][targets[k]["POSITION"].get<size_t>()];
-      acc["bufferView"] = view;
-      acc["componentType"] = 5126;
-      set_bounds(acc, decoded.data() + k * stride, mp.vertex_count);
+    for (const char* sem : kTargetSemantics) {
+      int view = stream_view(prim, sem);
+      if (view < 0) continue;
+      const uint8_t* data;
+      size_t size;
+      st = buffer_view_bytes(*doc, view, &data, &size);
+      if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
+      std::vector<float> decoded;
+      st = decode_stream(data, size, base.triangles, positions, base.vertex_count, uint32_t(targets.size()), &decoded);
+      if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
+      const size_t stride = size_t(base.vertex_count) * 3;
+      for (size_t k = 0; k < targets.size(); ++k) {
+        if (!targets[k].contains(sem)) continue;
+        std::vector<uint8_t> bytes(stride * 4);
+        std::memcpy(bytes.data(), decoded.data() + k * stride, bytes.size());
+        Json& acc = doc->json["accessors"][targets[k][sem].get<size_t>()];
+        acc["bufferView"] = add_buffer_view(doc, bytes);
+        acc.erase("byteOffset");
+        acc["componentType"] = 5126;
+        set_bounds(acc, decoded.data() + k * stride, base.vertex_count);
+      }
     }
     prim["extensions"].erase(kExtension);
     if (prim["extensions"].empty()) prim.erase("extensions");
   }
   drop_extension_if_unused(&doc->json, kExtension);
+  for (auto [m, p] : draco) {
+    st = expand_draco_primitive(doc, doc->json["meshes"][size_t(m)]["primitives"][size_t(p)]);
+    if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
+  }
+  drop_extension_if_unused(&doc->json, kDraco);
   return Status::Ok();
 }
 
 Status extract_frames(const Document& doc, std::vector<MorphFrames>* out) {
+  std::vector<std::vector<double>> world = world_matrices(doc.json);
+  const Json& nodes = member(doc.json, "nodes");
   return for_each_primitive(doc.json, [&](int m, int p, const Json& prim) {
     if (!has_position_targets(prim)) return Status::Ok();
     MorphFrames f;
     f.mesh = m;
     f.primitive = p;
-    MorphPrimitive mp;
-    Status st;
-    if (is_compressed(prim)) {
+    BaseMesh base;
+    Status st = read_base_mesh(doc, prim, &base);
+    if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
+    f.vertex_count = base.vertex_count;
+    f.base = base.positions();
+    f.triangles = base.triangles;
+    f.target_count = uint32_t(prim["targets"].size());
+    int view = stream_view(prim, "POSITION");
+    if (view >= 0) {
       const uint8_t* data;
       size_t size;
-      st = read_compressed(doc, prim, &mp, &data, &size);
-      if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
-      st = decode_stream(data, size, mp.indices, mp.base, mp.vertex_count, uint32_t(prim["targets"].size()),
-                         &mp.targets);
+      st = buffer_view_bytes(doc, view, &data, &size);
+      if (st.ok) st = decode_stream(data, size, base.triangles, f.base, f.vertex_count, f.target_count, &f.targets);
     } else {
-      st = read_morph(doc, prim, &mp);
+      bool present;
+      st = read_target_attribute(doc, prim, "POSITION", f.vertex_count, &f.targets, &present);
     }
     if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
-    f.vertex_count = mp.vertex_count;
-    f.target_count = mp.target_count();
-    f.base = std::move(mp.base);
-    f.targets = std::move(mp.targets);
+    for (size_t n = 0; n < nodes.size(); ++n)
+      if (nodes[n].value("mesh", -1) == m) {
+        for (int k = 0; k < 16; ++k) f.transform[k] = world[n][size_t(k)];
+        break;
+      }
     out->push_back(std::move(f));
     return Status::Ok();
   });

@@ -1,0 +1,430 @@
+#include "encode_file.h"
+
+#include <cmath>
+#include <cstring>
+#include <map>
+
+#include "accessor.h"
+#include "morph_file.h"
+
+namespace dmc {
+namespace gltf {
+
+namespace {
+
+// How many places reference each accessor: data shared with anything else
+// cannot be moved, reordered or dropped.
+std::map<int64_t, int> accessor_uses(const Json& root) {
+  std::map<int64_t, int> uses;
+  auto count = [&](const Json& v) {
+    if (v.is_number_integer()) ++uses[v.get<int64_t>()];
+  };
+  for (const Json& mesh : member(root, "meshes"))
+    for (const Json& prim : member(mesh, "primitives")) {
+      const Json& attrs = member(prim, "attributes");
+      if (attrs.is_object())
+        for (auto it = attrs.begin(); it != attrs.end(); ++it) count(*it);
+      for (const Json& t : member(prim, "targets"))
+        if (t.is_object())
+          for (auto it = t.begin(); it != t.end(); ++it) count(*it);
+      if (prim.contains("indices")) count(prim["indices"]);
+    }
+  for (const Json& anim : member(root, "animations"))
+    for (const Json& s : member(anim, "samplers")) {
+      if (s.contains("input")) count(s["input"]);
+      if (s.contains("output")) count(s["output"]);
+    }
+  for (const Json& skin : member(root, "skins"))
+    if (skin.contains("inverseBindMatrices")) count(skin["inverseBindMatrices"]);
+  for (const Json& node : member(root, "nodes")) {
+    const Json& ext = member(node, "extensions");
+    if (!ext.is_object() || !ext.contains("EXT_mesh_gpu_instancing")) continue;
+    const Json& attrs = member(ext["EXT_mesh_gpu_instancing"], "attributes");
+    if (attrs.is_object())
+      for (auto it = attrs.begin(); it != attrs.end(); ++it) count(*it);
+  }
+  return uses;
+}
+
+bool exclusive(const Json& prim, std::map<int64_t, int>& uses, bool targets_only) {
+  auto one = [&](const Json& v) { return !v.is_number_integer() || uses[v.get<int64_t>()] <= 1; };
+  for (const Json& t : member(prim, "targets"))
+    if (t.is_object())
+      for (auto it = t.begin(); it != t.end(); ++it)
+        if (!one(*it)) return false;
+  if (targets_only) return true;
+  const Json& attrs = member(prim, "attributes");
+  if (attrs.is_object())
+    for (auto it = attrs.begin(); it != attrs.end(); ++it)
+      if (!one(*it)) return false;
+  return !prim.contains("indices") || one(prim["indices"]);
+}
+
+bool triangle_mode(const Json& prim) {
+  int mode = prim.value("mode", 4);
+  return mode == 4 || mode == 5 || mode == 6;
+}
+
+bool has_draco(const Json& prim) {
+  const Json& e = member(prim, "extensions");
+  return e.is_object() && e.contains(kDraco);
+}
+
+// T x V x 3 values in the order of |source| (decoded vertex -> input vertex).
+std::vector<float> reorder(const std::vector<float>& in, uint32_t V, const std::vector<uint32_t>& source) {
+  const size_t Vd = source.size(), T = V ? in.size() / (size_t(V) * 3) : 0;
+  std::vector<float> out(T * Vd * 3);
+  for (size_t t = 0; t < T; ++t)
+    for (size_t v = 0; v < Vd; ++v)
+      for (int a = 0; a < 3; ++a) out[(t * Vd + v) * 3 + a] = in[(t * V + source[v]) * 3 + a];
+  return out;
+}
+
+int bits_for_step(double range, double step) {
+  if (!(range > 0) || !(step > 0)) return 8;
+  int bits = int(std::ceil(std::log2(range / step + 1)));
+  return std::max(4, std::min(24, bits));
+}
+
+// Position bits for a static mesh: its KG-style error, V step^2 / 4 over the
+// spread of the positions, within the error target.
+int static_bits(const BaseMesh& base, double error_pct) {
+  std::vector<float> p = base.positions();
+  double mean[3] = {0, 0, 0}, energy = 0;
+  const size_t V = base.vertex_count;
+  for (size_t v = 0; v < V; ++v)
+    for (int a = 0; a < 3; ++a) mean[a] += p[3 * v + a] / double(V);
+  for (size_t v = 0; v < V; ++v)
+    for (int a = 0; a < 3; ++a) energy += (p[3 * v + a] - mean[a]) * (p[3 * v + a] - mean[a]);
+  double step = 2 * (error_pct / 100) * std::sqrt(energy / std::max<size_t>(V, 1));
+  return bits_for_step(position_range(base), step);
+}
+
+std::vector<uint8_t> float_bytes(const float* data, size_t count) {
+  std::vector<uint8_t> b(count * 4);
+  std::memcpy(b.data(), data, b.size());
+  return b;
+}
+
+// Points the primitive at a new Draco buffer and makes its accessors describe
+// the decoded data.
+void write_draco(Document* doc, Json& prim, const DracoResult& dr) {
+  Json& accessors = doc->json["accessors"];
+  const BaseMesh& d = dr.decoded;
+  for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
+    const VertexAttribute* a = d.find(it.key());
+    Json& acc = accessors[it->get<size_t>()];
+    acc.erase("bufferView");
+    acc.erase("byteOffset");
+    acc.erase("sparse");
+    acc["count"] = d.vertex_count;
+    if (!a) continue;
+    acc["componentType"] = a->component_type;
+    if (a->normalized) acc["normalized"] = true;
+    else acc.erase("normalized");
+    if (acc.contains("min") || it.key() == "POSITION") {
+      Json lo = Json::array(), hi = Json::array();
+      for (int c = 0; c < a->components; ++c) {
+        double mn = 1e300, mx = -1e300;
+        for (size_t v = 0; v < d.vertex_count; ++v) {
+          mn = std::min(mn, a->values[v * a->components + c]);
+          mx = std::max(mx, a->values[v * a->components + c]);
+        }
+        if (a->component_type == 5126) {
+          lo.push_back(double(float(mn)));
+          hi.push_back(double(float(mx)));
+        } else {
+          lo.push_back(int64_t(mn));
+          hi.push_back(int64_t(mx));
+        }
+      }
+      acc["min"] = lo;
+      acc["max"] = hi;
+    }
+  }
+  Json indices = {{"componentType", d.vertex_count <= 65535 ? 5123 : 5125},
+                  {"count", d.triangles.size()},
+                  {"type", "SCALAR"}};
+  if (prim.contains("indices")) {
+    Json& acc = accessors[prim["indices"].get<size_t>()];
+    for (const char* k : {"componentType", "count", "type"}) acc[k] = indices[k];
+    acc.erase("bufferView");
+    acc.erase("byteOffset");
+    acc.erase("sparse");
+  } else {
+    accessors.push_back(indices);
+    prim["indices"] = accessors.size() - 1;
+  }
+  prim["mode"] = 4;
+  prim["extensions"][kDraco] = {{"bufferView", add_buffer_view(doc, dr.bytes)}, {"attributes", dr.attribute_ids}};
+}
+
+// One-hot frame animations store a T x F weight matrix that is almost all
+// zeros; as a sparse accessor it holds the same values in a fraction of the
+// bytes.
+uint64_t sparsify_weight_tracks(Document* doc) {
+  uint64_t saved = 0;
+  Json& root = doc->json;
+  std::map<int64_t, bool> done;
+  for (Json& anim : root.contains("animations") ? root["animations"] : Json::array()) {
+    const Json& samplers = member(anim, "samplers");
+    for (const Json& ch : member(anim, "channels")) {
+      if (member(ch, "target").value("path", "") != "weights") continue;
+      int s = ch.value("sampler", -1);
+      if (s < 0 || size_t(s) >= samplers.size() || !samplers[size_t(s)].contains("output")) continue;
+      int64_t out = samplers[size_t(s)]["output"].get<int64_t>();
+      if (done[out]) continue;
+      done[out] = true;
+      AccessorInfo info;
+      if (!accessor_info(*doc, int(out), &info).ok || info.component_type != 5126 || info.components != 1 ||
+          !root["accessors"][size_t(out)].contains("bufferView") || root["accessors"][size_t(out)].contains("sparse"))
+        continue;
+      std::vector<float> w;
+      if (!read_floats(*doc, int(out), 1, &w).ok) continue;
+      std::vector<uint32_t> idx;
+      std::vector<float> val;
+      for (size_t i = 0; i < w.size(); ++i)
+        if (w[i] != 0.0f || std::signbit(w[i])) {
+          idx.push_back(uint32_t(i));
+          val.push_back(w[i]);
+        }
+      bool wide = w.size() > 65535;
+      uint64_t sparse_bytes = idx.size() * ((wide ? 4 : 2) + 4) + 120;
+      if (idx.empty() || sparse_bytes * 2 > w.size() * 4) continue;
+      std::vector<uint8_t> ib;
+      if (wide) {
+        ib.resize(idx.size() * 4);
+        std::memcpy(ib.data(), idx.data(), ib.size());
+      } else {
+        for (uint32_t i : idx) {
+          ib.push_back(uint8_t(i));
+          ib.push_back(uint8_t(i >> 8));
+        }
+      }
+      Json& acc = root["accessors"][size_t(out)];
+      acc.erase("bufferView");
+      acc.erase("byteOffset");
+      acc["sparse"] = {{"count", idx.size()},
+                       {"indices", {{"bufferView", add_buffer_view(doc, ib)}, {"componentType", wide ? 5125 : 5123}}},
+                       {"values", {{"bufferView", add_buffer_view(doc, float_bytes(val.data(), val.size()))}}}};
+      saved += w.size() * 4 - (ib.size() + val.size() * 4);
+    }
+  }
+  return saved;
+}
+
+// The first three components of a base attribute as floats (zeros if the
+// base lacks it).
+std::vector<float> base_attribute(const BaseMesh& b, const char* semantic, uint32_t V) {
+  std::vector<float> out(size_t(V) * 3, 0.0f);
+  const VertexAttribute* a = b.find(semantic);
+  if (!a || a->components < 3 || b.vertex_count != V) return out;
+  for (size_t v = 0; v < V; ++v)
+    for (int c = 0; c < 3; ++c) out[3 * v + c] = float(a->values[v * a->components + c]);
+  return out;
+}
+
+// ||B - B~||^2 of a primitive's frames (the denominator of Eq. 16).
+double frame_energy(const MorphPrimitive& mp) {
+  return frame_error(mp.vertex_count, mp.target_count(), mp.base.data(), mp.targets.data(), mp.base.data(),
+                     mp.targets.data())
+      .energy_sq;
+}
+
+struct TargetSet {
+  std::vector<float> values;  // T x V x 3
+  bool present = false;
+};
+
+// Encodes one target attribute; on success |decoded| holds what loaders get.
+Status encode_attribute(const MorphPrimitive& mp, const EncodeOptions& o, std::vector<uint8_t>* stream,
+                        EncodeStats* stats, std::vector<float>* decoded) {
+  Status st = encode_morph(mp, o, stream, stats);
+  if (!st.ok) return st;
+  const std::vector<float>& base = !mp.predictor_positions.empty() ? mp.predictor_positions
+                                   : mp.decoded_base.empty() ? mp.base : mp.decoded_base;
+  return decode_stream(stream->data(), stream->size(), mp.indices, base, mp.vertex_count, mp.target_count(), decoded);
+}
+
+}  // namespace
+
+Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report) {
+  const Json& used = member(doc->json, "extensionsUsed");
+  for (const Json& e : used)
+    if (e == kExtension) {
+      Status st = decode_document(doc);
+      if (!st.ok) return st;
+      break;
+    }
+  for (const Json& e : member(doc->json, "extensionsRequired"))
+    if (e.is_string() && e != kDraco && e != kExtension && e != "KHR_mesh_quantization")
+      report->notes.push_back("file requires " + e.get<std::string>() + ", which dmc passes through untouched");
+
+  std::map<int64_t, int> uses = accessor_uses(doc->json);
+  std::vector<std::pair<int, int>> todo;
+  Status st = for_each_primitive(doc->json, [&](int m, int p, const Json& prim) {
+    bool morph = has_position_targets(prim);
+    if (morph && !exclusive(prim, uses, true)) {
+      report->notes.push_back(where(m, p) + ": left as is, its target accessors are shared");
+      return Status::Ok();
+    }
+    if (morph || o.draco_all) todo.emplace_back(m, p);
+    return Status::Ok();
+  });
+  if (!st.ok) return st;
+
+  bool any_dmc = false;
+  for (auto [m, p] : todo) {
+    Json& prim = doc->json["meshes"][size_t(m)]["primitives"][size_t(p)];
+    const bool morph = has_position_targets(prim);
+    const bool draco = o.base == BaseMode::kDraco && !has_draco(prim) && triangle_mode(prim) &&
+                       exclusive(prim, uses, false);
+    if (!morph && !draco) continue;
+    if (o.base == BaseMode::kDraco && !has_draco(prim) && !draco && morph)
+      report->notes.push_back(where(m, p) + ": base kept as is (" +
+                              (triangle_mode(prim) ? "its accessors are shared" : "not a triangle mode") + ")");
+    BaseMesh base;
+    st = read_base_mesh(*doc, prim, &base);
+    if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
+    const uint32_t V = base.vertex_count;
+    TargetSet sets[3];
+    if (morph)
+      for (int i = 0; i < 3; ++i) {
+        st = read_target_attribute(*doc, prim, kTargetSemantics[i], V, &sets[i].values, &sets[i].present);
+        if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
+      }
+
+    PrimitiveReport rep;
+    rep.mesh = m;
+    rep.primitive = p;
+    MorphPrimitive mp;
+    mp.vertex_count = V;
+    mp.indices = base.triangles;
+    mp.base = base.positions();
+    mp.targets = sets[0].values;
+    if (morph && V == 0) return Status::Error(where(m, p) + ": primitive has no vertices");
+
+    BaseMesh decoded_base_mesh;
+    if (draco) {
+      DracoSettings ds = o.draco;
+      if (ds.position_bits <= 0) {
+        if (morph) {
+          EncodeOptions plan = o.codec;
+          plan.plan_only = true;
+          std::vector<uint8_t> none;
+          EncodeStats ps;
+          st = encode_morph(mp, plan, &none, &ps);
+          if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
+          ds.position_bits = bits_for_step(position_range(base), o.draco_step_scale * ps.quant_step);
+          // With few frames the base's own error (about V step^2 / 4) can
+          // take the whole budget: keep it within a third of it.
+          if (o.codec.mode == RateMode::kErrorTarget) {
+            double budget = std::pow(o.codec.error_pct / 100, 2) * frame_energy(mp);
+            while (ds.position_bits < 24) {
+              double step = position_range(base) / (std::exp2(ds.position_bits) - 1);
+              if (double(V) * step * step / 4 <= budget / 3) break;
+              ++ds.position_bits;
+            }
+          }
+        } else {
+          ds.position_bits = static_bits(base, o.codec.error_pct);
+        }
+      }
+      DracoResult dr;
+      st = encode_draco(base, ds, &dr);
+      if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
+      rep.draco_bytes = dr.bytes.size();
+      rep.draco_position_bits = ds.position_bits;
+      if (morph) {
+        mp.vertex_count = dr.decoded.vertex_count;
+        mp.indices = dr.decoded.triangles;
+        mp.base = reorder(mp.base, V, dr.source);
+        mp.targets = reorder(mp.targets, V, dr.source);
+        mp.decoded_base = dr.decoded.positions();
+        for (TargetSet& s : sets)
+          if (s.present) s.values = reorder(s.values, V, dr.source);
+      }
+      write_draco(doc, prim, dr);
+      decoded_base_mesh = std::move(dr.decoded);
+    }
+    if (!morph) {
+      report->primitives.push_back(rep);
+      continue;
+    }
+
+    const uint32_t Vd = mp.vertex_count;
+    Json ext = Json::object();
+    Json& targets = prim["targets"];
+    Json& accessors = doc->json["accessors"];
+    auto place_targets = [&](const char* sem, const std::vector<float>& data, bool keep_data) {
+      for (size_t k = 0; k < targets.size(); ++k) {
+        if (!targets[k].contains(sem)) continue;
+        Json& acc = accessors[targets[k][sem].get<size_t>()];
+        const float* t = data.data() + k * size_t(Vd) * 3;
+        acc.erase("bufferView");
+        acc.erase("byteOffset");
+        acc.erase("sparse");
+        acc.erase("normalized");
+        acc["componentType"] = 5126;
+        acc["count"] = Vd;
+        if (std::string(sem) == "POSITION" || acc.contains("min")) set_bounds(acc, t, Vd);
+        if (keep_data) acc["bufferView"] = add_buffer_view(doc, float_bytes(t, size_t(Vd) * 3));
+      }
+    };
+
+    std::vector<uint8_t> stream;
+    std::vector<float> decoded;
+    st = encode_attribute(mp, o.codec, &stream, &rep.stats, &decoded);
+    if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
+    ext["bufferView"] = add_buffer_view(doc, stream);
+    place_targets("POSITION", decoded, o.fallback);
+
+    for (int i = 1; i < 3; ++i) {
+      if (!sets[i].present) continue;
+      const char* sem = kTargetSemantics[i];
+      if (o.target_normals == TargetNormals::kKeep) {
+        place_targets(sem, sets[i].values, true);
+        report->notes.push_back(where(m, p) + ": target " + sem + " kept uncompressed");
+      } else if (o.target_normals == TargetNormals::kRecompute) {
+        for (Json& t : targets) t.erase(sem);
+        ext["recomputeNormals"] = true;
+        report->notes.push_back(where(m, p) + ": target " + sem + " dropped; loaders recompute it from the positions");
+      } else {
+        MorphPrimitive nm;
+        nm.vertex_count = Vd;
+        nm.indices = mp.indices;
+        nm.targets = sets[i].values;
+        nm.predictor_positions = mp.decoded_base.empty() ? mp.base : mp.decoded_base;
+        // Frame 0 of this attribute is the base's own normals (or tangents),
+        // as decoded: the error is measured on normals, not positions.
+        nm.base = base_attribute(draco ? decoded_base_mesh : base, sem, Vd);
+        EncodeOptions no = o.codec;
+        if (no.mode == RateMode::kErrorTarget) no.error_pct = o.normal_error_pct;
+        std::vector<uint8_t> ns;
+        std::vector<float> nd;
+        EncodeStats nstats;
+        st = encode_attribute(nm, no, &ns, &nstats, &nd);
+        if (!st.ok) return Status::Error(where(m, p) + ": target " + sem + ": " + st.message);
+        ext["attributes"][sem] = add_buffer_view(doc, ns);
+        place_targets(sem, nd, o.fallback);
+        rep.extra.emplace_back(sem, nstats);
+        report->notes.push_back(where(m, p) + ": target " + sem + " compressed (" + std::to_string(ns.size()) + " bytes)");
+      }
+    }
+    prim["extensions"][kExtension] = ext;
+    report->primitives.push_back(rep);
+    any_dmc = true;
+  }
+  if (o.sparse_animations) report->animation_bytes_saved = sparsify_weight_tracks(doc);
+  if (any_dmc) declare_extension(&doc->json, kExtension, !o.fallback);
+  bool any_draco = false;
+  for_each_primitive(doc->json, [&](int, int, const Json& prim) {
+    any_draco = any_draco || has_draco(prim);
+    return Status::Ok();
+  });
+  if (any_draco) declare_extension(&doc->json, kDraco, true);
+  return Status::Ok();
+}
+
+}  // namespace gltf
+}  // namespace dmc

@@ -1,0 +1,48 @@
+// Converting a whole glTF document: Draco for the base meshes of the
+// compressed primitives, dmc streams for their targets, sparse storage for
+// one-hot weight animations; everything else passes through untouched.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "base_mesh.h"
+#include "document.h"
+#include "dmc/dmc_encode.h"
+
+namespace dmc {
+namespace gltf {
+
+enum class BaseMode { kDraco, kRaw };
+enum class TargetNormals { kCompress, kKeep, kRecompute };
+
+struct FileOptions {
+  EncodeOptions codec;
+  BaseMode base = BaseMode::kDraco;
+  bool draco_all = false;         // also Draco-compress primitives without targets
+  bool fallback = false;          // keep float32 target data for other loaders
+  bool sparse_animations = true;  // store weight tracks as sparse accessors
+  TargetNormals target_normals = TargetNormals::kCompress;
+  double normal_error_pct = 1.0;  // error target of target NORMAL/TANGENT streams
+  DracoSettings draco;            // position_bits 0: chosen from the error target
+  double draco_step_scale = 0.8;  // Draco position step relative to the dmc step Q
+};
+
+struct PrimitiveReport {
+  int mesh = 0, primitive = 0;
+  EncodeStats stats;               // POSITION targets
+  uint64_t draco_bytes = 0;        // base mesh, when written with Draco here
+  int draco_position_bits = 0;
+  std::vector<std::pair<std::string, EncodeStats>> extra;  // NORMAL/TANGENT streams
+};
+
+struct EncodeReport {
+  std::vector<PrimitiveReport> primitives;
+  std::vector<std::string> notes;  // what was left as is, kept or dropped, and why
+  uint64_t animation_bytes_saved = 0;
+};
+
+Status encode_document(Document* doc, const FileOptions& options, EncodeReport* report);
+
+}  // namespace gltf
+}  // namespace dmc
