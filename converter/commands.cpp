@@ -99,8 +99,8 @@ int run_encode(const EncodeArgs& a) {
                 {"draco_position_bits", p.draco_position_bits}};
       if (s.vertex_count) {
         e.update({{"vertices", s.vertex_count}, {"frames", s.target_count + 1}, {"basis_size", s.basis_size},
-                  {"quant_bits", s.quant_bits}, {"kg_error_pct", s.kg_error_pct}, {"max_error", s.max_error},
-                  {"stream_bytes", s.stream_bytes}, {"section_bytes", sections(s)},
+                  {"quant_bits", s.quant_bits}, {"quant_step", s.quant_step}, {"kg_error_pct", s.kg_error_pct},
+                  {"max_error", s.max_error}, {"stream_bytes", s.stream_bytes}, {"section_bytes", sections(s)},
                   {"seconds", {{"pca", s.seconds_pca}, {"search", s.seconds_search}, {"final", s.seconds_final}}}});
       }
       for (const auto& x : p.extra)

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -335,6 +336,18 @@ Status serialise_document(const Document& doc, bool glb, std::vector<uint8_t>* o
     if (!glb) buffer["uri"] = "data:application/octet-stream;base64," + base64(bin);
     root["buffers"] = Json::array({buffer});
   }
+  // Integral numbers as integers ("0" rather than "0.0"): the same JSON
+  // numbers, fewer bytes.
+  std::function<void(Json&)> integral = [&](Json& j) {
+    if (j.is_number_float()) {
+      double d = j.get<double>();
+      if (std::isfinite(d) && d == std::floor(d) && std::fabs(d) < 9007199254740992.0 && !(d == 0 && std::signbit(d)))
+        j = int64_t(d);
+    } else if (j.is_structured()) {
+      for (Json& e : j) integral(e);
+    }
+  };
+  integral(root);
   std::string text = root.dump();
   out->clear();
   if (!glb) {

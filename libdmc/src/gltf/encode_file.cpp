@@ -80,6 +80,18 @@ std::vector<float> reorder(const std::vector<float>& in, uint32_t V, const std::
   return out;
 }
 
+// The Draco step that balances the base against the targets. The targets
+// are coded relative to the decoded base, so its quantisation error is a
+// constant offset in every frame: worth T times its per-frame size in
+// trajectory space, where the features have step Q. It costs nothing only
+// below the per-frame precision of the features, Q sqrt(N / 3F); a third of
+// that minimises Draco plus dmc bytes within half a bit on all four
+// standard datasets at the paper's error levels (spec/DMC_mesh_morph_compression).
+double base_step(const EncodeStats& plan, double scale) {
+  double n = std::max<uint32_t>(plan.basis_size, 1), f = double(plan.target_count) + 1;
+  return scale * plan.quant_step * std::sqrt(n / (3 * f)) / 3;
+}
+
 int bits_for_step(double range, double step) {
   if (!(range > 0) || !(step > 0)) return 8;
   int bits = int(std::ceil(std::log2(range / step + 1)));
@@ -231,6 +243,101 @@ double frame_energy(const MorphPrimitive& mp) {
       .energy_sq;
 }
 
+bool known_safe_extension(const std::string& e) {
+  static const char* known[] = {"KHR_draco_mesh_compression", "DMC_mesh_morph_compression", "KHR_mesh_quantization",
+                                "KHR_lights_punctual", "KHR_materials_variants", "EXT_mesh_gpu_instancing",
+                                "EXT_texture_webp", "EXT_meshopt_compression", "KHR_animation_pointer",
+                                "KHR_xmp_json_ld", "EXT_lights_image_based"};
+  for (const char* k : known)
+    if (e == k) return true;
+  return e.rfind("KHR_materials_", 0) == 0 || e.rfind("KHR_texture_", 0) == 0;
+}
+
+// Visits every reference to an accessor (core glTF and the extensions above).
+template <typename F>
+void for_each_accessor_ref(Json& root, F&& f) {
+  auto visit_map = [&](Json& obj) {
+    if (obj.is_object())
+      for (auto it = obj.begin(); it != obj.end(); ++it)
+        if (it->is_number_integer()) f(*it);
+  };
+  if (root.contains("meshes"))
+    for (Json& mesh : root["meshes"])
+      if (mesh.contains("primitives"))
+        for (Json& prim : mesh["primitives"]) {
+          if (prim.contains("attributes")) visit_map(prim["attributes"]);
+          if (prim.contains("indices") && prim["indices"].is_number_integer()) f(prim["indices"]);
+          if (prim.contains("targets"))
+            for (Json& t : prim["targets"]) visit_map(t);
+        }
+  if (root.contains("animations"))
+    for (Json& anim : root["animations"])
+      if (anim.contains("samplers"))
+        for (Json& s : anim["samplers"])
+          for (const char* k : {"input", "output"})
+            if (s.contains(k) && s[k].is_number_integer()) f(s[k]);
+  if (root.contains("skins"))
+    for (Json& skin : root["skins"])
+      if (skin.contains("inverseBindMatrices") && skin["inverseBindMatrices"].is_number_integer())
+        f(skin["inverseBindMatrices"]);
+  if (root.contains("nodes"))
+    for (Json& node : root["nodes"])
+      if (node.contains("extensions") && node["extensions"].contains("EXT_mesh_gpu_instancing"))
+        if (node["extensions"]["EXT_mesh_gpu_instancing"].contains("attributes"))
+          visit_map(node["extensions"]["EXT_mesh_gpu_instancing"]["attributes"]);
+}
+
+// Points each compressed target attribute of |prim| at one shared accessor
+// bounding all of them; the per-target accessors become unreferenced.
+void share_target_accessors(Json& root, Json& prim, const std::vector<std::string>& semantics) {
+  Json& accessors = root["accessors"];
+  for (const std::string& sem : semantics) {
+    Json shared;
+    bool first = true;
+    for (Json& t : prim["targets"]) {
+      if (!t.contains(sem)) continue;
+      const Json& a = accessors[t[sem].get<size_t>()];
+      if (first) {
+        shared = {{"componentType", 5126}, {"count", a["count"]}, {"type", "VEC3"}};
+        if (a.contains("min")) {
+          shared["min"] = a["min"];
+          shared["max"] = a["max"];
+        }
+        first = false;
+      } else if (shared.contains("min") && a.contains("min")) {
+        for (int i = 0; i < 3; ++i) {
+          shared["min"][size_t(i)] = std::min(shared["min"][size_t(i)].get<double>(), a["min"][size_t(i)].get<double>());
+          shared["max"][size_t(i)] = std::max(shared["max"][size_t(i)].get<double>(), a["max"][size_t(i)].get<double>());
+        }
+      }
+    }
+    if (first) continue;
+    accessors.push_back(shared);
+    size_t index = accessors.size() - 1;
+    for (Json& t : prim["targets"])
+      if (t.contains(sem)) t[sem] = index;
+  }
+}
+
+// Removes accessors nothing references any more and renumbers the rest.
+void drop_unreferenced_accessors(Json& root) {
+  if (!root.contains("accessors")) return;
+  size_t n = root["accessors"].size();
+  std::vector<int64_t> remap(n, -1);
+  for_each_accessor_ref(root, [&](Json& r) {
+    int64_t i = r.get<int64_t>();
+    if (i >= 0 && size_t(i) < n) remap[size_t(i)] = 0;
+  });
+  Json kept = Json::array();
+  for (size_t i = 0; i < n; ++i)
+    if (remap[i] == 0) {
+      remap[i] = int64_t(kept.size());
+      kept.push_back(root["accessors"][i]);
+    }
+  for_each_accessor_ref(root, [&](Json& r) { r = remap[size_t(r.get<int64_t>())]; });
+  root["accessors"] = kept;
+}
+
 struct TargetSet {
   std::vector<float> values;  // T x V x 3
   bool present = false;
@@ -274,6 +381,11 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
   if (!st.ok) return st;
 
   bool any_dmc = false;
+  struct Compact {
+    int mesh, prim;
+    std::vector<std::string> semantics;
+  };
+  std::vector<Compact> compact_prims;
   for (auto [m, p] : todo) {
     Json& prim = doc->json["meshes"][size_t(m)]["primitives"][size_t(p)];
     const bool morph = has_position_targets(prim);
@@ -315,17 +427,7 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
           EncodeStats ps;
           st = encode_morph(mp, plan, &none, &ps);
           if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
-          ds.position_bits = bits_for_step(position_range(base), o.draco_step_scale * ps.quant_step);
-          // With few frames the base's own error (about V step^2 / 4) can
-          // take the whole budget: keep it within a third of it.
-          if (o.codec.mode == RateMode::kErrorTarget) {
-            double budget = std::pow(o.codec.error_pct / 100, 2) * frame_energy(mp);
-            while (ds.position_bits < 24) {
-              double step = position_range(base) / (std::exp2(ds.position_bits) - 1);
-              if (double(V) * step * step / 4 <= budget / 3) break;
-              ++ds.position_bits;
-            }
-          }
+          ds.position_bits = bits_for_step(position_range(base), base_step(ps, o.draco_step_scale));
         } else {
           ds.position_bits = static_bits(base, o.codec.error_pct);
         }
@@ -412,8 +514,26 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
       }
     }
     prim["extensions"][kExtension] = ext;
+    if (o.compact_accessors && !o.fallback) {
+      std::vector<std::string> sems = {"POSITION"};
+      if (ext.contains("attributes"))
+        for (auto it = ext["attributes"].begin(); it != ext["attributes"].end(); ++it) sems.push_back(it.key());
+      compact_prims.push_back({m, p, sems});
+    }
     report->primitives.push_back(rep);
     any_dmc = true;
+  }
+  // Shared target accessors, when no extension the file uses could refer to
+  // the accessors being renumbered.
+  bool safe = true;
+  for (const Json& e : member(doc->json, "extensionsUsed"))
+    if (!e.is_string() || !known_safe_extension(e.get<std::string>())) safe = false;
+  if (!compact_prims.empty() && !safe)
+    report->notes.push_back("per-target accessors kept: the file uses extensions dmc does not know");
+  if (safe && !compact_prims.empty()) {
+    for (const auto& c : compact_prims)
+      share_target_accessors(doc->json, doc->json["meshes"][size_t(c.mesh)]["primitives"][size_t(c.prim)], c.semantics);
+    drop_unreferenced_accessors(doc->json);
   }
   if (o.sparse_animations) report->animation_bytes_saved = sparsify_weight_tracks(doc);
   if (any_dmc) declare_extension(&doc->json, kExtension, !o.fallback);

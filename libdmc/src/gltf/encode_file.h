@@ -22,10 +22,13 @@ struct FileOptions {
   bool draco_all = false;         // also Draco-compress primitives without targets
   bool fallback = false;          // keep float32 target data for other loaders
   bool sparse_animations = true;  // store weight tracks as sparse accessors
+  // Compressed targets of a primitive share one data-less accessor whose
+  // min/max bound them all, instead of one accessor each (unless fallback).
+  bool compact_accessors = true;
   TargetNormals target_normals = TargetNormals::kCompress;
   double normal_error_pct = 1.0;  // error target of target NORMAL/TANGENT streams
   DracoSettings draco;            // position_bits 0: chosen from the error target
-  double draco_step_scale = 0.8;  // Draco position step relative to the dmc step Q
+  double draco_step_scale = 1.0;  // scales the balanced Draco position step
 };
 
 struct PrimitiveReport {
