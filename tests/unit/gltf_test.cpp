@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "gltf/accessor.h"
 #include "gltf/compare.h"
 #include "gltf/document.h"
 #include "gltf/encode_file.h"
@@ -72,8 +73,28 @@ TEST(Gltf, EncodedFileLayout) {
     EXPECT_EQ(a["min"].size(), 3u);
     EXPECT_EQ(a["max"].size(), 3u);
   }
-  // Everything dmc does not compress is as it was.
-  for (const char* key : {"asset", "scene", "scenes", "nodes", "animations"}) EXPECT_EQ(j[key], original[key]) << key;
+  // Everything dmc does not compress is as it was; accessors are renumbered,
+  // so animations are compared by their data.
+  for (const char* key : {"asset", "scene", "scenes", "nodes"}) EXPECT_EQ(j[key], original[key]) << key;
+  gltf::Document orig_doc;
+  ASSERT_TRUE(gltf::load_document(sample("blob-moon.glb"), &orig_doc).ok);
+  ASSERT_EQ(j["animations"].size(), original["animations"].size());
+  for (size_t a = 0; a < j["animations"].size(); ++a) {
+    EXPECT_EQ(j["animations"][a]["channels"], original["animations"][a]["channels"]);
+    for (size_t s = 0; s < j["animations"][a]["samplers"].size(); ++s) {
+      const Json& sn = j["animations"][a]["samplers"][s];
+      const Json& so = original["animations"][a]["samplers"][s];
+      EXPECT_EQ(sn["interpolation"], so["interpolation"]);
+      for (const char* k : {"input", "output"}) {
+        std::vector<float> vn, vo;
+        ASSERT_TRUE(gltf::read_floats(back, sn[k].get<int>(), 1, &vn).ok);
+        ASSERT_TRUE(gltf::read_floats(orig_doc, so[k].get<int>(), 1, &vo).ok);
+        EXPECT_EQ(vn, vo) << k;
+      }
+    }
+  }
+  // The one-hot weight track is stored sparsely.
+  EXPECT_TRUE(j["accessors"][j["animations"][0]["samplers"][0]["output"].get<size_t>()].contains("sparse"));
   EXPECT_EQ(j["meshes"][0]["extras"], original["meshes"][0]["extras"]);
   EXPECT_EQ(j["meshes"][0]["weights"], original["meshes"][0]["weights"]);
   EXPECT_EQ(prim["attributes"], original["meshes"][0]["primitives"][0]["attributes"]);
@@ -83,8 +104,6 @@ TEST(Gltf, EncodedFileLayout) {
   EXPECT_FALSE(j["accessors"][prim["attributes"]["POSITION"].get<size_t>()].contains("bufferView"));
   EXPECT_FALSE(j["accessors"][prim["indices"].get<size_t>()].contains("bufferView"));
 
-  gltf::Document orig_doc;
-  ASSERT_TRUE(gltf::load_document(sample("blob-moon.glb"), &orig_doc).ok);
   std::vector<gltf::MorphFrames> fo, fc;
   ASSERT_TRUE(gltf::extract_frames(orig_doc, &fo).ok);
   ASSERT_TRUE(gltf::extract_frames(back, &fc).ok);

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -47,6 +48,12 @@ Status buffer_view_bytes(const Document& doc, int index, const uint8_t** data, s
 
 // Appends |bytes| as a new bufferView on buffer 0; returns its index.
 int add_buffer_view(Document* doc, const std::vector<uint8_t>& bytes);
+
+// Visits every reference to an accessor (core glTF, EXT_mesh_gpu_instancing).
+void for_each_accessor_ref(Json& root, const std::function<void(Json&)>& f);
+
+// Removes accessors nothing references any more and renumbers the rest.
+void drop_unreferenced_accessors(Json& root);
 
 // Declares an extension in extensionsUsed (and extensionsRequired).
 void declare_extension(Json* root, const std::string& name, bool required);

@@ -253,40 +253,6 @@ bool known_safe_extension(const std::string& e) {
   return e.rfind("KHR_materials_", 0) == 0 || e.rfind("KHR_texture_", 0) == 0;
 }
 
-// Visits every reference to an accessor (core glTF and the extensions above).
-template <typename F>
-void for_each_accessor_ref(Json& root, F&& f) {
-  auto visit_map = [&](Json& obj) {
-    if (obj.is_object())
-      for (auto it = obj.begin(); it != obj.end(); ++it)
-        if (it->is_number_integer()) f(*it);
-  };
-  if (root.contains("meshes"))
-    for (Json& mesh : root["meshes"])
-      if (mesh.contains("primitives"))
-        for (Json& prim : mesh["primitives"]) {
-          if (prim.contains("attributes")) visit_map(prim["attributes"]);
-          if (prim.contains("indices") && prim["indices"].is_number_integer()) f(prim["indices"]);
-          if (prim.contains("targets"))
-            for (Json& t : prim["targets"]) visit_map(t);
-        }
-  if (root.contains("animations"))
-    for (Json& anim : root["animations"])
-      if (anim.contains("samplers"))
-        for (Json& s : anim["samplers"])
-          for (const char* k : {"input", "output"})
-            if (s.contains(k) && s[k].is_number_integer()) f(s[k]);
-  if (root.contains("skins"))
-    for (Json& skin : root["skins"])
-      if (skin.contains("inverseBindMatrices") && skin["inverseBindMatrices"].is_number_integer())
-        f(skin["inverseBindMatrices"]);
-  if (root.contains("nodes"))
-    for (Json& node : root["nodes"])
-      if (node.contains("extensions") && node["extensions"].contains("EXT_mesh_gpu_instancing"))
-        if (node["extensions"]["EXT_mesh_gpu_instancing"].contains("attributes"))
-          visit_map(node["extensions"]["EXT_mesh_gpu_instancing"]["attributes"]);
-}
-
 // Points each compressed target attribute of |prim| at one shared accessor
 // bounding all of them; the per-target accessors become unreferenced.
 void share_target_accessors(Json& root, Json& prim, const std::vector<std::string>& semantics) {
@@ -317,25 +283,6 @@ void share_target_accessors(Json& root, Json& prim, const std::vector<std::strin
     for (Json& t : prim["targets"])
       if (t.contains(sem)) t[sem] = index;
   }
-}
-
-// Removes accessors nothing references any more and renumbers the rest.
-void drop_unreferenced_accessors(Json& root) {
-  if (!root.contains("accessors")) return;
-  size_t n = root["accessors"].size();
-  std::vector<int64_t> remap(n, -1);
-  for_each_accessor_ref(root, [&](Json& r) {
-    int64_t i = r.get<int64_t>();
-    if (i >= 0 && size_t(i) < n) remap[size_t(i)] = 0;
-  });
-  Json kept = Json::array();
-  for (size_t i = 0; i < n; ++i)
-    if (remap[i] == 0) {
-      remap[i] = int64_t(kept.size());
-      kept.push_back(root["accessors"][i]);
-    }
-  for_each_accessor_ref(root, [&](Json& r) { r = remap[size_t(r.get<int64_t>())]; });
-  root["accessors"] = kept;
 }
 
 struct TargetSet {

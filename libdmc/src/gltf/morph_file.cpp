@@ -266,17 +266,21 @@ Status decode_document(Document* doc, bool expand_draco) {
         if (!targets[k].contains(sem)) continue;
         std::vector<uint8_t> bytes(stride * 4);
         std::memcpy(bytes.data(), decoded.data() + k * stride, bytes.size());
-        Json& acc = doc->json["accessors"][targets[k][sem].get<size_t>()];
+        // A fresh accessor per target: compressed targets may share one.
+        Json acc = doc->json["accessors"][targets[k][sem].get<size_t>()];
         acc["bufferView"] = add_buffer_view(doc, bytes);
         acc.erase("byteOffset");
         acc["componentType"] = 5126;
         set_bounds(acc, decoded.data() + k * stride, base.vertex_count);
+        doc->json["accessors"].push_back(acc);
+        targets[k][sem] = doc->json["accessors"].size() - 1;
       }
     }
     prim["extensions"].erase(kExtension);
     if (prim["extensions"].empty()) prim.erase("extensions");
   }
   drop_extension_if_unused(&doc->json, kExtension);
+  if (!todo.empty()) drop_unreferenced_accessors(doc->json);
   for (auto [m, p] : draco) {
     st = expand_draco_primitive(doc, doc->json["meshes"][size_t(m)]["primitives"][size_t(p)]);
     if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
