@@ -202,13 +202,21 @@ Status load_document(const std::string& path, Document* doc) {
   std::vector<uint8_t> file;
   Status st = read_file(path, &file);
   if (!st.ok) return st;
+  size_t slash = path.find_last_of('/');
+  std::string dir = slash == std::string::npos ? "." : path.substr(0, slash);
+  st = parse_document(std::move(file), dir, doc);
+  if (!st.ok) return Status::Error(path + ": " + st.message);
+  return Status::Ok();
+}
+
+Status parse_document(std::vector<uint8_t> file, const std::string& dir, Document* doc) {
+  *doc = Document();
   doc->file_bytes = file.size();
   std::string text;
-  st = json_text(file, &doc->from_glb, &text);
-  if (!st.ok) return Status::Error(path + ": " + st.message);
+  Status st = json_text(file, &doc->from_glb, &text);
+  if (!st.ok) return st;
   doc->json = Json::parse(text, nullptr, false);
-  if (doc->json.is_discarded() || !doc->json.is_object())
-    return Status::Error(path + ": invalid JSON");
+  if (doc->json.is_discarded() || !doc->json.is_object()) return Status::Error("invalid JSON");
 
   // tinygltf 2.7 refuses primitives whose indices accessor has no
   // bufferView, as every KHR_draco_mesh_compression primitive has; dmc only
@@ -252,8 +260,6 @@ Status load_document(const std::string& path, Document* doc) {
   loader.SetImageLoader(keep_image_bytes, &sink);
   tinygltf::Model model;
   std::string err, warn;
-  size_t slash = path.find_last_of('/');
-  std::string dir = slash == std::string::npos ? "." : path.substr(0, slash);
   bool ok = doc->from_glb
                 ? loader.LoadBinaryFromMemory(&model, &err, &warn, file.data(),
                                               unsigned(file.size()), dir)
@@ -263,7 +269,7 @@ Status load_document(const std::string& path, Document* doc) {
     while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
     for (char& c : err)
       if (c == '\n') c = ' ';
-    return Status::Error(path + ": " + (err.empty() ? "cannot parse glTF" : err));
+    return Status::Error(err.empty() ? "cannot parse glTF" : err);
   }
   doc->buffers.clear();
   for (auto& b : model.buffers) doc->buffers.push_back(std::move(b.data));

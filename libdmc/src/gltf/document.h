@@ -29,6 +29,10 @@ struct Document {
 
 Status load_document(const std::string& path, Document* doc);
 
+// The same from the bytes of a GLB or .gltf file; external files are
+// resolved against |dir|.
+Status parse_document(std::vector<uint8_t> file, const std::string& dir, Document* doc);
+
 // obj[key] if obj is an object holding key, else an empty JSON array: lets
 // callers walk optional parts of a document without copying them.
 const Json& member(const Json& obj, const char* key);
