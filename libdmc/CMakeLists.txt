@@ -30,6 +30,7 @@ endif()
 if(DMC_BUILD_TOOLS)
   find_package(TinyGLTF REQUIRED)
   find_package(draco REQUIRED)
+  find_package(meshoptimizer REQUIRED)
   find_package(nlohmann_json 3 REQUIRED)
   # glTF glue: kept at the edge, never linked into the decoder.
   add_library(dmc_gltf STATIC
@@ -38,7 +39,9 @@ if(DMC_BUILD_TOOLS)
     src/gltf/compare.cpp
     src/gltf/document.cpp
     src/gltf/encode_file.cpp
+    src/gltf/meshopt_input.cpp
     src/gltf/morph_file.cpp)
   target_include_directories(dmc_gltf PUBLIC src /usr/include/stb)
-  target_link_libraries(dmc_gltf PUBLIC dmc_encoder TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json draco::draco)
+  target_link_libraries(dmc_gltf PUBLIC dmc_encoder TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json draco::draco
+                        meshoptimizer::meshoptimizer)
 endif()

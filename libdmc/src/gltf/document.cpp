@@ -1,5 +1,7 @@
 #include "document.h"
 
+#include "meshopt_input.h"
+
 #include <sys/stat.h>
 #include <tiny_gltf.h>
 #include <unistd.h>
@@ -212,8 +214,10 @@ Status load_document(const std::string& path, Document* doc) {
 Status parse_document(std::vector<uint8_t> file, const std::string& dir, Document* doc) {
   *doc = Document();
   doc->file_bytes = file.size();
+  Status st = expand_meshopt(&file);
+  if (!st.ok) return st;
   std::string text;
-  Status st = json_text(file, &doc->from_glb, &text);
+  st = json_text(file, &doc->from_glb, &text);
   if (!st.ok) return st;
   doc->json = Json::parse(text, nullptr, false);
   if (doc->json.is_discarded() || !doc->json.is_object()) return Status::Error("invalid JSON");

@@ -1,0 +1,21 @@
+// Reading files written by gltfpack and other meshopt encoders: the
+// EXT_meshopt_compression (and KHR_meshopt_compression) bufferViews of a
+// GLB are decoded up front, so the rest of dmc sees a plain document and
+// one tool measures dmc and its peers alike.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "document.h"
+
+namespace dmc {
+namespace gltf {
+
+// If the GLB |file| uses meshopt compression, rewrites it (JSON and BIN) so
+// that every compressed bufferView holds its decoded bytes and the fallback
+// buffers are gone. Leaves other files untouched.
+Status expand_meshopt(std::vector<uint8_t>* file);
+
+}  // namespace gltf
+}  // namespace dmc
