@@ -1,0 +1,84 @@
+#!/usr/bin/env bash
+# Builds the dmc decoder (and only the decoder) to WebAssembly:
+#   viewer-sample/build/dmc_decoder.wasm
+# A standalone module (no Emscripten JS runtime): src/dmc-decoder.js
+# instantiates it the same way in browsers, workers and Node, so the tests and
+# the page run the very same binary.
+#
+# Sources: the dmc_decoder target of libdmc/CMakeLists.txt plus the flat C
+# wrapper wasm/dmc_wasm.c. Flags as the native decoder: -ffp-contract=off
+# (bit-identical floats), -fno-exceptions -fno-rtti.
+#
+# Idempotent: rebuilds only when a source, this script or the compiler changed.
+# Usage: viewer-sample/build-wasm.sh [--force] [--no-install]
+set -euo pipefail
+
+HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+ROOT="$(cd "$HERE/.." && pwd)"
+OUT="$HERE/build"
+FORCE=0
+INSTALL=1
+for a in "$@"; do
+  case "$a" in
+    --force) FORCE=1 ;;
+    --no-install) INSTALL=0 ;;
+    *) echo "usage: $0 [--force] [--no-install]" >&2; exit 2 ;;
+  esac
+done
+
+export NODE_PATH="${NODE_PATH:-/usr/share/nodejs}"
+if ! command -v emcc >/dev/null 2>&1; then
+  if [ "$INSTALL" = 1 ] && command -v apt-get >/dev/null 2>&1; then
+    echo "build-wasm: installing emscripten" >&2
+    SUDO=""; [ "$(id -u)" = 0 ] || SUDO="sudo"
+    $SUDO apt-get install -y emscripten node-acorn >&2 || { $SUDO apt-get update >&2 && $SUDO apt-get install -y emscripten node-acorn >&2; }
+  else
+    echo "build-wasm: emcc not found (apt-get install -y emscripten node-acorn)" >&2
+    exit 1
+  fi
+fi
+
+SOURCES=(
+  libdmc/src/common/crc32.cpp
+  libdmc/src/common/mesh_adjacency.cpp
+  libdmc/src/common/reconstruct.cpp
+  libdmc/src/common/stream_header.cpp
+  libdmc/src/common/traversal.cpp
+  libdmc/src/decode/decoder.cpp
+)
+WRAPPER=viewer-sample/wasm/dmc_wasm.c
+EXPORTS=_malloc,_free,_dmcw_info,_dmcw_info_words,_dmcw_decode,_dmcw_error_detail,_dmcw_result_string,_dmcw_base_hash
+
+COMMON=(-O3 -ffp-contract=off -fno-exceptions -fno-rtti -DNDEBUG -I"$ROOT/libdmc/include")
+LINK=(--no-entry -sSTANDALONE_WASM=1 -sALLOW_MEMORY_GROWTH=1 -sMAXIMUM_MEMORY=2GB -sINITIAL_MEMORY=1MB
+      -sTOTAL_STACK=256KB -sMALLOC=emmalloc -sFILESYSTEM=0 -sEXPORTED_FUNCTIONS="$EXPORTS")
+
+mkdir -p "$OUT/obj"
+STAMP="$OUT/dmc_decoder.stamp"
+want="$( { emcc --version | head -1; echo "${COMMON[*]} ${LINK[*]}"; cat "$0";
+           for f in "${SOURCES[@]}" "$WRAPPER"; do cat "$ROOT/$f"; done;
+           cat "$ROOT"/libdmc/src/common/*.h "$ROOT/libdmc/include/dmc/dmc_decode.h"; } | sha256sum | cut -d' ' -f1)"
+if [ "$FORCE" = 0 ] && [ -f "$OUT/dmc_decoder.wasm" ] && [ -f "$STAMP" ] && [ "$(cat "$STAMP")" = "$want" ]; then
+  echo "build-wasm: up to date ($OUT/dmc_decoder.wasm)"
+  exit 0
+fi
+
+objs=()
+for f in "${SOURCES[@]}"; do
+  o="$OUT/obj/$(basename "${f%.*}").o"
+  em++ "${COMMON[@]}" -std=c++17 -c "$ROOT/$f" -o "$o"
+  objs+=("$o")
+done
+o="$OUT/obj/dmc_wasm.o"
+emcc "${COMMON[@]}" -std=c11 -c "$ROOT/$WRAPPER" -o "$o"
+objs+=("$o")
+
+# The release module, and a copy with a name section for symbol checks.
+em++ "${COMMON[@]}" "${objs[@]}" "${LINK[@]}" -o "$OUT/dmc_decoder.wasm"
+em++ "${COMMON[@]}" "${objs[@]}" "${LINK[@]}" --profiling-funcs -o "$OUT/dmc_decoder.names.wasm"
+rm -f "$OUT"/dmc_decoder*.js  # standalone: no Emscripten glue is emitted or used
+
+echo "$want" > "$STAMP"
+raw=$(stat -c %s "$OUT/dmc_decoder.wasm")
+gz=$(gzip -9c "$OUT/dmc_decoder.wasm" | wc -c)
+echo "build-wasm: $OUT/dmc_decoder.wasm $raw bytes ($gz gzipped)"

@@ -1,0 +1,312 @@
+// dmc-decoder.js - WebAssembly decoder for DMC_mesh_morph_compression streams.
+//
+// Shaped like three.js's MeshoptDecoder:
+//   import { DMCDecoder } from './dmc-decoder.js';
+//   await DMCDecoder.ready;
+//   const targets = DMCDecoder.decode(stream, indices, basePositions);
+//   // Float32Array, T*V*3, target-major: target t, vertex v, axis a at (t*V+v)*3+a
+//   DMCDecoder.useWorkers(2);                 // optional: decode off the main thread
+//   const t2 = await DMCDecoder.decodeAsync(stream, indices, basePositions);
+//
+// stream: Uint8Array (the bufferView of the extension); indices: the
+// primitive's triangle list as the loader has it (Uint32Array / Uint16Array /
+// Array), basePositions: its POSITION floats (Float32Array, V*3), needed for
+// predictor 1 (the default) and checked against the hash in the stream.
+//
+// The module is build/dmc_decoder.wasm (build-wasm.sh), a standalone module
+// without Emscripten's JS runtime; createDMCDecoder({ wasm }) accepts another
+// URL, the bytes or a compiled WebAssembly.Module.
+
+// The part that runs both here and inside workers: it must not refer to
+// anything outside itself (workers get its source text).
+function dmcCore(exports) {
+  const memory = exports.memory;
+  let u8 = null;
+  const INFO_WORDS = exports.dmcw_info_words();
+  const FIELDS = ['bitstreamMajor', 'bitstreamMinor', 'vertexCount', 'triangleCount', 'targetCount',
+    'basisSize', 'strategy', 'cost', 'predictor', 'quantBits', 'connectivityHash', 'baseHash'];
+  const SECTIONS = ['header', 'average', 'basis', 'flags', 'residuals'];
+
+  function heap() {
+    if (u8 === null || u8.buffer !== memory.buffer) u8 = new Uint8Array(memory.buffer);
+    return u8;
+  }
+  function cstring(p) {
+    const h = heap();
+    let s = '';
+    for (let i = p; h[i] !== 0; ++i) s += String.fromCharCode(h[i]);
+    return s;
+  }
+  function error(code) {
+    const detail = cstring(exports.dmcw_error_detail());
+    const e = new Error('DMC_mesh_morph_compression: ' + cstring(exports.dmcw_result_string(code)) +
+      (detail ? ' (' + detail + ')' : ''));
+    e.code = code;
+    return e;
+  }
+  function alloc(bytes) {
+    const p = exports.malloc(Math.max(bytes, 4));
+    if (!p) throw new Error('DMC_mesh_morph_compression: out of WebAssembly memory (' + bytes + ' bytes)');
+    return p;
+  }
+  function bytesOf(stream) {
+    if (stream instanceof Uint8Array) return stream;
+    if (ArrayBuffer.isView(stream)) return new Uint8Array(stream.buffer, stream.byteOffset, stream.byteLength);
+    return new Uint8Array(stream);
+  }
+  // Copies the stream in and reads its header; returns [pointer, info words].
+  function readInfo(src, keep) {
+    const sp = alloc(src.length);
+    heap().set(src, sp);
+    const ip = alloc(INFO_WORDS * 4);
+    const r = exports.dmcw_info(sp, src.length, ip);
+    const words = new Uint32Array(memory.buffer, ip, INFO_WORDS).slice();
+    exports.free(ip);
+    if (r !== 0 || !keep) exports.free(sp);
+    if (r !== 0) throw error(r);
+    return [sp, words];
+  }
+  function infoObject(w) {
+    const o = {};
+    FIELDS.forEach((name, i) => { o[name] = w[i]; });
+    o.quantBits = new Float32Array(new Uint32Array([w[9]]).buffer)[0];
+    o.outputFloats = w[12] + w[13] * 4294967296;
+    o.outputBytes = o.outputFloats * 4;
+    o.scratchBytes = w[14] + w[15] * 4294967296;
+    o.sectionBytes = {};
+    SECTIONS.forEach((name, i) => { o.sectionBytes[name] = w[16 + i]; });
+    return o;
+  }
+
+  return {
+    info(stream) {
+      return infoObject(readInfo(bytesOf(stream), false)[1]);
+    },
+    decode(stream, indices, basePositions, target) {
+      const src = bytesOf(stream);
+      const [sp, w] = readInfo(src, true);
+      const floats = w[12] + w[13] * 4294967296;
+      let ipt = 0, bp = 0, op = 0;
+      try {
+        if (w[13] !== 0 || floats > 0x1fffffff) throw new Error('DMC_mesh_morph_compression: output too large');
+        if (target !== undefined && target.length !== floats)
+          throw new Error('DMC_mesh_morph_compression: target has ' + target.length + ' floats, the stream decodes to ' + floats);
+        const n = indices ? indices.length : 0;
+        ipt = alloc(n * 4);
+        if (n) new Uint32Array(memory.buffer, ipt, n).set(indices);
+        const m = basePositions ? basePositions.length : 0;
+        if (m) {
+          bp = alloc(m * 4);
+          new Float32Array(memory.buffer, bp, m).set(basePositions);
+        }
+        op = alloc(floats * 4);
+        const r = exports.dmcw_decode(sp, src.length, ipt, n, bp, op, floats);
+        if (r !== 0) throw error(r);
+        const out = target || new Float32Array(floats);
+        out.set(new Float32Array(memory.buffer, op, floats));
+        return out;
+      } finally {
+        exports.free(sp);
+        if (ipt) exports.free(ipt);
+        if (bp) exports.free(bp);
+        if (op) exports.free(op);
+      }
+    },
+  };
+}
+
+// Worker body (source text only, see useWorkers).
+function dmcWorkerMain() {
+  let core = null;
+  const queue = [];
+  function run(d) {
+    try {
+      const t0 = performance.now();
+      const out = core.decode(d.stream, d.indices, d.positions);
+      self.postMessage({ id: d.id, out, ms: performance.now() - t0 }, [out.buffer]);
+    } catch (e) {
+      self.postMessage({ id: d.id, error: String(e && e.message || e), code: e && e.code });
+    }
+  }
+  self.onmessage = (event) => {
+    const d = event.data;
+    if (d.close) { self.close(); return; }
+    if (d.module) {
+      const imports = {};
+      for (const im of WebAssembly.Module.imports(d.module)) {
+        if (im.kind !== 'function') continue;
+        (imports[im.module] = imports[im.module] || {})[im.name] = () => {};
+      }
+      WebAssembly.instantiate(d.module, imports).then((instance) => {
+        if (instance.exports._initialize) instance.exports._initialize();
+        core = dmcCore(instance.exports);
+        self.postMessage({ ready: true });
+        queue.splice(0).forEach(run);
+      }, (e) => self.postMessage({ fatal: String(e && e.message || e) }));
+      return;
+    }
+    if (core) run(d); else queue.push(d);
+  };
+}
+
+const DEFAULT_WASM = new URL('../build/dmc_decoder.wasm', import.meta.url);
+
+async function compileFrom(source) {
+  if (source instanceof WebAssembly.Module) return source;
+  if (source instanceof ArrayBuffer || ArrayBuffer.isView(source)) return WebAssembly.compile(source);
+  const url = source instanceof URL ? source : new URL(String(source), globalThis.location ? globalThis.location.href : DEFAULT_WASM);
+  if (url.protocol === 'file:') {
+    const fs = await import('node:fs/promises');
+    return WebAssembly.compile(await fs.readFile(url));
+  }
+  const response = await fetch(url);
+  if (!response.ok) throw new Error('DMC decoder: cannot fetch ' + url + ' (' + response.status + ')');
+  if (WebAssembly.compileStreaming && (response.headers.get('content-type') || '').startsWith('application/wasm'))
+    return WebAssembly.compileStreaming(response);
+  return WebAssembly.compile(await response.arrayBuffer());
+}
+
+function importsFor(module) {
+  const imports = {};
+  for (const im of WebAssembly.Module.imports(module)) {
+    if (im.kind !== 'function') continue;
+    // emscripten_notify_memory_growth is the only import; the views are
+    // refreshed on use, so it has nothing to do.
+    (imports[im.module] = imports[im.module] || {})[im.name] = () => {};
+  }
+  return imports;
+}
+
+export function createDMCDecoder(options = {}) {
+  if (typeof WebAssembly !== 'object') {
+    const unsupported = () => { throw new Error('DMC decoder: WebAssembly is not available'); };
+    return { supported: false, ready: Promise.resolve(), decode: unsupported, info: unsupported,
+      decodeAsync: () => Promise.reject(new Error('DMC decoder: WebAssembly is not available')), useWorkers() {} };
+  }
+  let module = null, core = null, readyPromise = null;
+  let workers = [], nextId = 1, workerUrl = null;
+  const requests = new Map();
+
+  function load() {
+    if (!readyPromise) {
+      readyPromise = compileFrom(options.wasm || DEFAULT_WASM).then(async (m) => {
+        module = m;
+        const instance = await WebAssembly.instantiate(m, importsFor(m));
+        if (instance.exports._initialize) instance.exports._initialize();
+        core = dmcCore(instance.exports);
+      });
+      readyPromise.catch(() => {});  // reported to whoever awaits it
+    }
+    return readyPromise;
+  }
+  function needCore() {
+    if (!core) throw new Error('DMC decoder: not ready (await DMCDecoder.ready first)');
+    return core;
+  }
+
+  function workerFailed(worker, message) {
+    worker.broken = true;
+    for (const [id, req] of requests) {
+      if (req.worker !== worker) continue;
+      requests.delete(id);
+      req.fallback(message);
+    }
+    workers = workers.filter((w) => w !== worker);
+  }
+  function createWorker() {
+    if (!workerUrl) {
+      const source = dmcCore.toString() + '\n(' + dmcWorkerMain.toString() + ')();\n';
+      workerUrl = URL.createObjectURL(new Blob([source], { type: 'text/javascript' }));
+    }
+    const worker = { object: new Worker(workerUrl), pending: 0, broken: false };
+    worker.object.onmessage = (event) => {
+      const d = event.data;
+      if (d.ready) return;
+      if (d.fatal) { workerFailed(worker, d.fatal); return; }
+      const req = requests.get(d.id);
+      if (!req) return;
+      requests.delete(d.id);
+      worker.pending -= req.cost;
+      if (d.error) {
+        const e = new Error(d.error);
+        e.code = d.code;
+        req.reject(e);
+      } else {
+        req.resolve(d.out, d.ms);
+      }
+    };
+    worker.object.onerror = (event) => { event.preventDefault && event.preventDefault(); workerFailed(worker, 'worker error'); };
+    worker.object.postMessage({ module });
+    return worker;
+  }
+
+  function copyOf(a, Type) {
+    if (!a) return null;
+    const c = new Type(a.length);
+    c.set(a);
+    return c;
+  }
+
+  const decoder = {
+    supported: true,
+    get ready() { return load(); },
+    /** Header fields of a stream: vertexCount, triangleCount, targetCount, basisSize, outputFloats, ... */
+    info(stream) { return needCore().info(stream); },
+    /** Decodes synchronously on this thread. Returns a Float32Array of T*V*3 floats. */
+    decode(stream, indices, basePositions, target) { return needCore().decode(stream, indices, basePositions, target); },
+    /**
+     * Decodes in a worker when useWorkers() was called and workers can run,
+     * otherwise here. Resolves to the Float32Array; `lastWorkerMs` of the
+     * result's promise is not kept: pass onTime to learn the decode time.
+     */
+    decodeAsync(stream, indices, basePositions, onTime) {
+      return load().then(() => {
+        const local = () => {
+          const t0 = performance.now();
+          const out = core.decode(stream, indices, basePositions);
+          if (onTime) onTime(performance.now() - t0, false);
+          return out;
+        };
+        let worker = null;
+        try {
+          if (workers.length === 0 && decoder._workerCount > 0) {
+            for (let i = 0; i < decoder._workerCount; ++i) workers.push(createWorker());
+          }
+        } catch (e) {
+          decoder._workerCount = 0;  // no Worker, or blob: workers not allowed
+          workers = [];
+        }
+        for (const w of workers) if (!w.broken && (!worker || w.pending < worker.pending)) worker = w;
+        if (!worker) return local();
+        return new Promise((resolve, reject) => {
+          const id = nextId++;
+          const src = stream instanceof Uint8Array ? stream : new Uint8Array(stream.buffer || stream, stream.byteOffset || 0, stream.byteLength);
+          const msg = { id, stream: copyOf(src, Uint8Array), indices: copyOf(indices, Uint32Array), positions: copyOf(basePositions, Float32Array) };
+          const cost = msg.stream.length;
+          worker.pending += cost;
+          requests.set(id, {
+            worker, cost, reject,
+            resolve: (out, ms) => { if (onTime) onTime(ms, true); resolve(out); },
+            fallback: () => { try { resolve(local()); } catch (e) { reject(e); } },
+          });
+          const transfer = [msg.stream.buffer];
+          if (msg.indices) transfer.push(msg.indices.buffer);
+          if (msg.positions) transfer.push(msg.positions.buffer);
+          worker.object.postMessage(msg, transfer);
+        });
+      });
+    },
+    /** Decode in |count| workers from now on (0: on the calling thread). */
+    useWorkers(count) {
+      const canWork = typeof Worker === 'function' && typeof Blob === 'function' && typeof URL.createObjectURL === 'function';
+      decoder._workerCount = canWork ? Math.max(0, count | 0) : 0;
+      for (const w of workers.slice(decoder._workerCount)) w.object.postMessage({ close: true });
+      workers = workers.slice(0, decoder._workerCount);
+    },
+    get workerCount() { return decoder._workerCount; },
+    _workerCount: 0,
+  };
+  return decoder;
+}
+
+export const DMCDecoder = createDMCDecoder();
