@@ -1,0 +1,472 @@
+// viewer.js - the sample page: loads a GLB through GLTFLoader + DRACOLoader +
+// the DMC_mesh_morph_compression plugin, plays its animation and, given the
+// uncompressed original (?original=), shows the KG error, side by side views
+// and an error colour map.
+//
+// Parameters: ?url=FILE.glb (or ?file=), &original=ORIGINAL.glb,
+// &workers=N (decode workers, 0 = main thread), &mode=decoded|side|error,
+// &frame=K (start paused at frame K), &autoplay=0.
+// window.viewer exposes the state for tests (tests/browser.test.mjs).
+import * as THREE from 'three';
+import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { DMCDecoder } from './dmc-decoder.js';
+import { DMCMeshMorphCompression } from './DMCMeshMorphCompression.js';
+import { makeFrames, kgError } from './kg-error.js';
+
+const EXT = 'DMC_mesh_morph_compression';
+const params = new URLSearchParams(location.search);
+const $ = (id) => document.getElementById(id);
+const BACKGROUND = 0x303336;
+
+const workerCount = params.has('workers') ? Number(params.get('workers')) : Math.max(1, Math.min(4, (navigator.hardwareConcurrency || 2) - 1));
+DMCDecoder.useWorkers(workerCount);
+
+const draco = new DRACOLoader();
+draco.setDecoderPath(new URL('../node_modules/three/examples/jsm/libs/draco/', import.meta.url).href);
+
+function makeLoader() {
+  const loader = new GLTFLoader();
+  loader.setDRACOLoader(draco);
+  loader.register((parser) => new DMCMeshMorphCompression(parser, DMCDecoder));
+  return loader;
+}
+
+// ---- rendering -------------------------------------------------------------
+const canvas = $('view');
+const renderer = new THREE.WebGLRenderer({ canvas, antialias: true });
+renderer.setPixelRatio(Math.min(2, window.devicePixelRatio || 1));
+renderer.setClearColor(BACKGROUND);
+const camera = new THREE.PerspectiveCamera(40, 1, 0.01, 1000);
+const controls = new OrbitControls(camera, canvas);
+const timer = new THREE.Timer();
+
+function makeScene() {
+  const s = new THREE.Scene();
+  s.add(new THREE.HemisphereLight(0xffffff, 0x445566, 2.0));
+  const d = new THREE.DirectionalLight(0xffffff, 1.8);
+  d.position.set(1, 2, 1.5);
+  s.add(d);
+  return s;
+}
+
+const state = {
+  decoded: null,   // { gltf, scene, mixer, bytes, name, loadMs, plugin }
+  original: null,
+  mode: params.get('mode') || 'decoded',
+  playing: params.get('autoplay') !== '0' && !params.has('frame'),
+  frameTimes: [0],
+  frame: 0,
+  kg: null,
+  errorMaterials: null,
+};
+
+function resize() {
+  const w = canvas.clientWidth, h = canvas.clientHeight;
+  if (canvas.width !== Math.floor(w * renderer.getPixelRatio()) || canvas.height !== Math.floor(h * renderer.getPixelRatio()))
+    renderer.setSize(w, h, false);
+}
+
+function views() {
+  const two = state.original && state.mode !== 'decoded';
+  if (!state.decoded) return [];
+  if (!two) return [[state.decoded.scene, 0, 1]];
+  return [[state.original.scene, 0, 0.5], [state.decoded.scene, 0.5, 0.5]];
+}
+
+function render() {
+  resize();
+  const W = canvas.width / renderer.getPixelRatio(), H = canvas.height / renderer.getPixelRatio();
+  renderer.setScissorTest(true);
+  renderer.setViewport(0, 0, W, H);
+  renderer.setScissor(0, 0, W, H);
+  renderer.clear();
+  for (const [scene, x, w] of views()) {
+    renderer.setViewport(x * W, 0, w * W, H);
+    renderer.setScissor(x * W, 0, w * W, H);
+    camera.aspect = (w * W) / H;
+    camera.updateProjectionMatrix();
+    renderer.render(scene, camera);
+  }
+  renderer.setScissorTest(false);
+}
+
+function tick() {
+  timer.update();
+  const dt = timer.getDelta();
+  if (state.playing) {
+    for (const s of [state.decoded, state.original]) if (s && s.mixer) s.mixer.update(dt);
+    if (state.decoded && state.decoded.mixer) updateFrameLabel(state.decoded.mixer.time);
+  }
+  controls.update();
+  render();
+  requestAnimationFrame(tick);
+}
+
+function updateFrameLabel(time) {
+  const times = state.frameTimes;
+  let k = 0;
+  const clip = state.decoded.clip;
+  const t = clip && clip.duration > 0 ? time % clip.duration : time;
+  while (k + 1 < times.length && times[k + 1] <= t + 1e-6) ++k;
+  state.frame = k;
+  $('frame').value = String(k);
+  $('frameLabel').textContent = k + ' / ' + (times.length - 1);
+}
+
+// ---- loading ---------------------------------------------------------------
+function setStatus(text, error) {
+  $('status').textContent = text;
+  $('status').className = error ? 'error' : '';
+}
+
+async function fetchBytes(url) {
+  const r = await fetch(url);
+  if (!r.ok) throw new Error('cannot fetch ' + url + ': ' + r.status + ' ' + r.statusText);
+  return r.arrayBuffer();
+}
+
+async function parseGLB(bytes, name) {
+  const loader = makeLoader();
+  const t0 = performance.now();
+  const gltf = await loader.parseAsync(bytes, '');
+  const loadMs = performance.now() - t0;
+  const plugin = gltf.parser.plugins[EXT];
+  const clip = gltf.animations[0] || null;
+  const scene = makeScene();
+  scene.add(gltf.scene);
+  let mixer = null;
+  if (clip) {
+    mixer = new THREE.AnimationMixer(gltf.scene);
+    for (const c of gltf.animations) mixer.clipAction(c).play();
+  }
+  return { gltf, scene, mixer, clip, bytes: bytes.byteLength, name, loadMs, plugin };
+}
+
+// Frames of every morph primitive of a loaded file, keyed "mesh/primitive".
+function morphPrimitives(entry) {
+  const out = new Map();
+  entry.gltf.scene.updateMatrixWorld(true);
+  entry.gltf.scene.traverse((o) => {
+    if (!o.isMesh || !o.geometry.morphAttributes.position) return;
+    const a = entry.gltf.parser.associations.get(o) || {};
+    const key = (a.meshes !== undefined ? a.meshes : '?') + '/' + (a.primitives !== undefined ? a.primitives : 0);
+    if (out.has(key)) return;
+    out.set(key, { object: o, key });
+  });
+  return out;
+}
+
+function framesOf(object) {
+  const g = object.geometry;
+  const pos = g.attributes.position;
+  const base = new Float32Array(pos.count * 3);
+  for (let i = 0; i < pos.count; ++i) { base[3 * i] = pos.getX(i); base[3 * i + 1] = pos.getY(i); base[3 * i + 2] = pos.getZ(i); }
+  const targets = g.morphAttributes.position.map((m) => {
+    const t = new Float32Array(m.count * 3);
+    for (let i = 0; i < m.count; ++i) {
+      t[3 * i] = m.getX(i); t[3 * i + 1] = m.getY(i); t[3 * i + 2] = m.getZ(i);
+      if (!g.morphTargetsRelative) { t[3 * i] -= base[3 * i]; t[3 * i + 1] -= base[3 * i + 1]; t[3 * i + 2] -= base[3 * i + 2]; }
+    }
+    return t;
+  });
+  return makeFrames(base, targets, object.matrixWorld.elements, g.index ? g.index.array : null);
+}
+
+function summary() {
+  const d = state.decoded;
+  if (!d) return null;
+  const stats = d.plugin ? d.plugin.stats : [];
+  let V = 0, F = 0, T = 0;
+  const prims = morphPrimitives(d);
+  for (const { object } of prims.values()) {
+    const g = object.geometry;
+    V += g.attributes.position.count;
+    F += g.index ? g.index.count / 3 : g.attributes.position.count / 3;
+    T = Math.max(T, g.morphAttributes.position.length);
+  }
+  const decodeMs = stats.reduce((s, x) => s + x.decodeMs, 0);
+  const outputBytes = stats.reduce((s, x) => s + x.outputBytes, 0);
+  return {
+    name: d.name, fileBytes: d.bytes, loadMs: d.loadMs, decodeMs, outputBytes,
+    streams: stats.length, streamBytes: stats.reduce((s, x) => s + x.streamBytes, 0),
+    worker: stats.length > 0 && stats.every((x) => x.worker), vertices: V, triangles: F, targets: T,
+    frames: state.frameTimes.length, compressed: stats.length > 0,
+    original: state.original ? { name: state.original.name, fileBytes: state.original.bytes } : null,
+    kg: state.kg ? state.kg.kg : null, maxError: state.kg ? state.kg.maxError : null,
+  };
+}
+
+function showStats() {
+  const s = summary();
+  if (!s) return;
+  const fmtB = (b) => b >= 1048576 ? (b / 1048576).toFixed(2) + ' MB' : b >= 1024 ? (b / 1024).toFixed(1) + ' KB' : b + ' B';
+  const rows = [
+    ['file', s.name],
+    ['file size', fmtB(s.fileBytes) + ' (' + s.fileBytes + ' B)'],
+    ['vertices (V)', s.vertices],
+    ['triangles (F)', s.triangles],
+    ['morph targets', s.targets],
+    ['animation frames', s.frames],
+  ];
+  if (s.compressed) {
+    rows.push(['dmc streams', s.streams + ', ' + fmtB(s.streamBytes)]);
+    rows.push(['decode time', s.decodeMs.toFixed(1) + ' ms (' + (s.worker ? 'worker' : 'main thread') + ')']);
+    rows.push(['decoded targets', fmtB(s.outputBytes) + ', ' + (s.outputBytes / 1e6 / (s.decodeMs / 1e3)).toFixed(0) + ' MB/s']);
+  } else {
+    rows.push(['dmc streams', 'none (not compressed with ' + EXT + ')']);
+  }
+  rows.push(['load time', s.loadMs.toFixed(1) + ' ms (parse, Draco, dmc)']);
+  if (s.original) {
+    rows.push(['original', s.original.name + ', ' + fmtB(s.original.fileBytes)]);
+    rows.push(['ratio', (s.original.fileBytes / s.fileBytes).toFixed(1) + 'x']);
+    rows.push(['KG error', s.kg === null ? (state.kgError ? 'n/a: ' + state.kgError : 'computing...') : s.kg.toFixed(4) + ' %']);
+    if (s.maxError !== null) rows.push(['max error', s.maxError.toPrecision(4)]);
+  }
+  $('stats').innerHTML = rows.map(([k, v]) => '<tr><td>' + k + '</td><td>' + String(v).replace(/</g, '&lt;') + '</td></tr>').join('');
+}
+
+function frameTimesOf(entry) {
+  const times = new Set([0]);
+  if (entry.clip)
+    for (const track of entry.clip.tracks)
+      if (track.name.endsWith('.morphTargetInfluences')) for (const t of track.times) times.add(Math.round(t * 1e6) / 1e6);
+  return [...times].sort((a, b) => a - b);
+}
+
+// Fits the bounding sphere of |object| into the (possibly halved) view.
+function frameCamera(object) {
+  const box = new THREE.Box3().setFromObject(object);
+  if (box.isEmpty()) return;
+  const sphere = box.getBoundingSphere(new THREE.Sphere());
+  const r = sphere.radius || 1;
+  const W = canvas.clientWidth || 1, H = canvas.clientHeight || 1;
+  const aspect = (state.original && state.mode !== 'decoded' ? W / 2 : W) / H;
+  const vfov = THREE.MathUtils.degToRad(camera.fov);
+  const hfov = 2 * Math.atan(Math.tan(vfov / 2) * aspect);
+  const dist = (r / Math.sin(Math.min(vfov, hfov) / 2)) * 1.05;
+  camera.near = r / 100;
+  camera.far = dist + r * 100;
+  camera.position.copy(sphere.center).add(new THREE.Vector3(0.6, 0.35, 1).normalize().multiplyScalar(dist));
+  controls.target.copy(sphere.center);
+  camera.updateProjectionMatrix();
+  controls.update();
+}
+
+function setFrame(k) {
+  k = Math.max(0, Math.min(state.frameTimes.length - 1, k | 0));
+  state.playing = false;
+  $('play').textContent = 'play';
+  const t = state.frameTimes[k];
+  for (const s of [state.decoded, state.original]) {
+    if (!s) continue;
+    if (s.mixer) s.mixer.setTime(t);
+    else setInfluences(s, k);
+  }
+  updateFrameLabel(t);
+  render();
+  return k;
+}
+
+// Without an animation, frame k shows target k at full weight.
+function setInfluences(entry, k) {
+  entry.gltf.scene.traverse((o) => {
+    if (!o.morphTargetInfluences) return;
+    o.morphTargetInfluences.fill(0);
+    if (k > 0 && k <= o.morphTargetInfluences.length) o.morphTargetInfluences[k - 1] = 1;
+  });
+}
+
+function applyMode() {
+  const hasOriginal = !!state.original;
+  for (const opt of $('mode').options) opt.disabled = opt.value !== 'decoded' && !hasOriginal;
+  if (!hasOriginal) state.mode = 'decoded';
+  if (state.mode === 'error' && !state.kg) state.mode = hasOriginal ? 'side' : 'decoded';
+  $('mode').value = state.mode;
+  const useError = state.mode === 'error' && state.errorMaterials;
+  if (state.errorMaterials)
+    for (const [mesh, [normal, error]] of state.errorMaterials) mesh.material = useError ? error : normal;
+  $('legendBox').hidden = !useError;
+  $('labels').innerHTML = state.original && state.mode !== 'decoded'
+    ? '<span>original</span><span>' + (state.mode === 'error' ? 'error map' : 'decoded') + '</span>' : '';
+  render();
+}
+
+// Colours each decoded vertex by its RMS trajectory error.
+function buildErrorMaps(pairs, result) {
+  let max = 0;
+  for (const r of result.perPrimitive) for (const e of r.candidateError) max = Math.max(max, e);
+  $('legendMax').textContent = max.toPrecision(3);
+  const color = new THREE.Color();
+  state.errorMaterials = new Map();
+  pairs.forEach(({ decodedObject }, i) => {
+    const err = result.perPrimitive[i].candidateError;
+    const g = decodedObject.geometry;
+    const colors = new Float32Array(err.length * 3);
+    for (let v = 0; v < err.length; ++v) {
+      color.setHSL((1 - (max > 0 ? err[v] / max : 0)) * 0.66, 0.9, 0.5, THREE.SRGBColorSpace);
+      colors[3 * v] = color.r; colors[3 * v + 1] = color.g; colors[3 * v + 2] = color.b;
+    }
+    g.setAttribute('color', new THREE.Float32BufferAttribute(colors, 3));
+    const errorMaterial = new THREE.MeshBasicMaterial({ vertexColors: true, side: THREE.DoubleSide });
+    state.decoded.gltf.scene.traverse((o) => {
+      if (o.isMesh && o.geometry === g) state.errorMaterials.set(o, [o.material, errorMaterial]);
+    });
+  });
+}
+
+async function computeKG() {
+  const d = morphPrimitives(state.decoded), o = morphPrimitives(state.original);
+  const pairs = [];
+  const oList = [...o.values()], dList = [...d.values()];
+  dList.forEach((entry, i) => {
+    const orig = o.get(entry.key) || oList[i];
+    if (orig) pairs.push({ decodedObject: entry.object, originalObject: orig.object });
+  });
+  if (!pairs.length) throw new Error('no morph primitives to compare');
+  const frames = pairs.map((p) => [framesOf(p.originalObject), framesOf(p.decodedObject)]);
+  const t0 = performance.now();
+  const result = kgError(frames);
+  result.ms = performance.now() - t0;
+  state.kg = result;
+  buildErrorMaps(pairs, result);
+  return result;
+}
+
+async function load(decodedSource, originalSource) {
+  try {
+    setStatus('loading ' + decodedSource.name + '...');
+    await DMCDecoder.ready;
+    const [dBytes, oBytes] = await Promise.all([decodedSource.bytes(), originalSource ? originalSource.bytes() : null]);
+    const decoded = await parseGLB(dBytes, decodedSource.name);
+    const original = oBytes ? await parseGLB(oBytes, originalSource.name) : null;
+    for (const s of [state.decoded, state.original]) if (s && s.mixer) s.mixer.stopAllAction();
+    state.decoded = decoded;
+    state.original = original;
+    state.kg = null;
+    state.kgError = null;
+    state.errorMaterials = null;
+    state.frameTimes = frameTimesOf(decoded);
+    $('frame').max = String(state.frameTimes.length - 1);
+    applyMode();
+    frameCamera(decoded.gltf.scene);
+    if (params.has('frame')) setFrame(Number(params.get('frame')));
+    showStats();
+    setStatus('loaded ' + decodedSource.name);
+    if (original) {
+      await new Promise((r) => setTimeout(r, 0));
+      try {
+        await computeKG();
+        if (params.get('mode') === 'error') state.mode = 'error';
+      } catch (e) {
+        state.kgError = e.message;
+      }
+      applyMode();
+      showStats();
+    }
+    return summary();
+  } catch (e) {
+    console.error(e);
+    setStatus(String(e.message || e), true);
+    throw e;
+  }
+}
+
+function urlSource(url) {
+  return { name: url.split('/').pop(), bytes: () => fetchBytes(url) };
+}
+function fileSource(file) {
+  return { name: file.name, bytes: () => file.arrayBuffer() };
+}
+
+// Two dropped files: the one whose JSON names the extension is the compressed one.
+async function loadFiles(files) {
+  files = [...files].slice(0, 2);
+  if (!files.length) return;
+  if (files.length === 1) return load(fileSource(files[0]));
+  const uses = await Promise.all(files.map(async (f) => {
+    const head = new Uint8Array(await f.slice(0, 65536).arrayBuffer());
+    return new TextDecoder().decode(head).includes(EXT);
+  }));
+  const ci = uses[0] || !uses[1] ? 0 : 1;
+  return load(fileSource(files[ci]), fileSource(files[1 - ci]));
+}
+
+// ---- UI --------------------------------------------------------------------
+$('file').addEventListener('change', (e) => { window.viewer.ready = loadFiles(e.target.files); });
+const stage = $('stage');
+stage.addEventListener('dragover', (e) => { e.preventDefault(); $('drop').classList.add('on'); });
+stage.addEventListener('dragleave', () => $('drop').classList.remove('on'));
+stage.addEventListener('drop', (e) => {
+  e.preventDefault();
+  $('drop').classList.remove('on');
+  window.viewer.ready = loadFiles(e.dataTransfer.files);
+});
+$('play').addEventListener('click', () => {
+  state.playing = !state.playing;
+  $('play').textContent = state.playing ? 'pause' : 'play';
+});
+$('frame').addEventListener('input', (e) => setFrame(Number(e.target.value)));
+$('mode').addEventListener('change', (e) => { state.mode = e.target.value; applyMode(); if (state.decoded) frameCamera(state.decoded.gltf.scene); });
+if (!state.playing) $('play').textContent = 'play';
+
+// ---- test hooks ------------------------------------------------------------
+async function sha256Hex(arrays) {
+  const total = arrays.reduce((s, a) => s + a.byteLength, 0);
+  const all = new Uint8Array(total);
+  let o = 0;
+  for (const a of arrays) { all.set(new Uint8Array(a.buffer, a.byteOffset, a.byteLength), o); o += a.byteLength; }
+  const h = new Uint8Array(await crypto.subtle.digest('SHA-256', all));
+  return [...h].map((b) => b.toString(16).padStart(2, '0')).join('');
+}
+
+window.viewer = {
+  ready: null,
+  get state() { return state; },
+  summary,
+  setFrame,
+  get frameCount() { return state.frameTimes.length; },
+  setMode(m) { state.mode = m; applyMode(); if (state.decoded) frameCamera(state.decoded.gltf.scene); render(); },
+  pause() { state.playing = false; $('play').textContent = 'play'; },
+  // SHA-256 of each decoded primitive's morph target arrays, concatenated
+  // (the decoder's target-major output).
+  async hashes() {
+    const out = [];
+    for (const { object, key } of morphPrimitives(state.decoded).values()) {
+      const g = object.geometry;
+      const entry = { key, position: await sha256Hex(g.morphAttributes.position.map((a) => a.array)) };
+      if (g.morphAttributes.normal) entry.normal = await sha256Hex(g.morphAttributes.normal.map((a) => a.array));
+      out.push(entry);
+    }
+    return out;
+  },
+  // Renders and reads the canvas back: the share of pixels that differ from
+  // the background, and a 64 x 64 grey thumbnail for frame comparisons.
+  snapshot() {
+    render();
+    const gl = renderer.getContext();
+    const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+    const px = new Uint8Array(w * h * 4);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    // The background as drawn (a corner pixel; the clear colour goes through
+    // the output colour space).
+    const br = px[0], bgc = px[1], bb = px[2];
+    let fg = 0;
+    const thumb = new Array(64 * 64).fill(0), cnt = new Array(64 * 64).fill(0);
+    for (let y = 0; y < h; ++y)
+      for (let x = 0; x < w; ++x) {
+        const i = 4 * (y * w + x);
+        if (Math.abs(px[i] - br) + Math.abs(px[i + 1] - bgc) + Math.abs(px[i + 2] - bb) > 12) ++fg;
+        const t = Math.floor((y * 64) / h) * 64 + Math.floor((x * 64) / w);
+        thumb[t] += (px[i] + px[i + 1] + px[i + 2]) / 3;
+        ++cnt[t];
+      }
+    return { width: w, height: h, foreground: fg / (w * h), thumb: thumb.map((v, i) => Math.round(v / Math.max(1, cnt[i]))) };
+  },
+  load: (url, original) => (window.viewer.ready = load(urlSource(url), original ? urlSource(original) : null)),
+};
+
+const first = params.get('url') || params.get('file');
+if (first) window.viewer.load(first, params.get('original'));
+requestAnimationFrame(tick);
