@@ -52,6 +52,7 @@ int run_encode(const EncodeArgs& a) {
   o.cost = a.cost == "length" ? 0 : 1;
   o.predictor = a.predictor == "parallelogram" ? 0 : 1;
   o.basis_precision = a.basis_precision;
+  o.rdo = a.rdo;
   o.threads = a.threads;
   fo.base = a.base == "raw" ? gltf::BaseMode::kRaw : gltf::BaseMode::kDraco;
   fo.draco_all = a.draco_all;

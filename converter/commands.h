@@ -15,6 +15,7 @@ struct EncodeArgs {
   unsigned basis = 0;
   std::string strategy = "s2", cost = "entropy", predictor = "geometric";
   double basis_precision = 1.0;
+  double rdo = 1.0;
   int threads = 0;
   std::string base = "draco", target_normals = "compress";
   bool draco_all = false, fallback = false, keep_animations = false;

@@ -56,6 +56,9 @@ int main(int argc, char** argv) {
               "leave weight animation tracks as they are (default: stored as sparse accessors, losslessly)");
   e->add_option("--basis-precision", enc.basis_precision,
                 "scale of basis/average steps relative to the balance point (default 1)");
+  e->add_option("--rdo", enc.rdo,
+                "rate-distortion optimised quantisation strength (default 1, 0 for plain rounding)")
+      ->check(CLI::Range(0.0, 10.0));
   e->add_option("--threads", enc.threads, "worker threads (default: all cores)");
   e->add_flag("--json", enc.json, "print the result as JSON");
   e->add_flag("-q,--quiet", enc.quiet, "print nothing on success");

@@ -51,6 +51,9 @@ struct EncodeOptions {
   // Scale of the basis and average quantisation steps relative to the
   // rate-distortion balance point (1 = equal slopes).
   double basis_precision = 1.0;
+  // Strength of rate-distortion optimised quantisation of the features
+  // (0: plain rounding; 1: the high-rate balance of bits and error).
+  double rdo = 1.0;
   int threads = 0;  // 0: all cores
   // Run the rate search only and report its choice (no stream is written).
   bool plan_only = false;

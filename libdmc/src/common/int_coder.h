@@ -68,6 +68,29 @@ inline int32_t decode_signed(RangeDecoder& dec, IntModel& m, BitModel& sign) {
 
 inline int32_t decode_int(RangeDecoder& dec, IntModel& m) { return decode_signed(dec, m, m.sign); }
 
+// Ideal cost in bits of coding |value| with the models in their current
+// state, without updating them (the encoder's rate-distortion choices).
+template <typename CostFn>
+inline double signed_cost(const IntModel& m, const BitModel& sign, int32_t value, CostFn cost) {
+  auto bit = [&](const BitModel& b, int x) {
+    uint32_t p = b.p0();
+    return cost(x ? (1u << 15) - p : p);
+  };
+  double bits = bit(m.nonzero, value != 0);
+  if (value == 0) return bits;
+  bits += bit(sign, value < 0);
+  uint32_t mag = value < 0 ? uint32_t(-int64_t(value)) : uint32_t(value);
+  int e = 0;
+  for (uint32_t t = mag; t > 1; t >>= 1) ++e;
+  for (int i = 0; i < e; ++i) bits += bit(m.prefix[i], 1);
+  if (e < kMaxExpBits) bits += bit(m.prefix[e], 0);
+  if (e > 0) {
+    bits += bit(m.top[e], int(((mag - (1u << e)) >> (e - 1)) & 1));
+    bits += e - 1;
+  }
+  return bits;
+}
+
 inline uint32_t magnitude(int32_t v) { return v < 0 ? uint32_t(-int64_t(v)) : uint32_t(v); }
 
 // Scale-free contexts: an expected magnitude (in 1/16 units) maps to one of

@@ -275,7 +275,7 @@ Status encode_morph(const MorphPrimitive& prim, const EncodeOptions& o, std::vec
     int lo = q8 - 256;  // may fail
     int hi = q8;        // holds
     Encoded trial;
-    for (int i = 0; i < 4 && hi - lo > 8; ++i) {
+    for (int i = 0; i < 7 && hi - lo > 2; ++i) {
       int mid = (lo + hi) / 2;
       st = encode_exact(pr, pca, n, mid, o, &trial);
       if (!st.ok) return st;

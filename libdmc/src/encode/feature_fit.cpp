@@ -10,15 +10,23 @@
 namespace dmc {
 
 std::vector<int32_t> fit_features(const double* disp, uint32_t V, uint32_t T,
-                                  const CodedBasis& basis, int threads) {
+                                  const CodedBasis& basis, int threads, std::vector<double>* real,
+                                  std::vector<double>* gram_out) {
   const uint32_t N = basis.basis_size, D = 3 * T;
   std::vector<int32_t> out(size_t(V) * N);
   if (N == 0 || V == 0) return out;
   Eigen::MatrixXd W(D, N);
   for (uint32_t r = 0; r < D; ++r)
     for (uint32_t j = 0; j < N; ++j) W(r, j) = basis.basis[size_t(r) * N + j];
-  Eigen::LDLT<Eigen::MatrixXd> gram(W.transpose() * W);
+  Eigen::MatrixXd G = W.transpose() * W;
+  Eigen::LDLT<Eigen::MatrixXd> gram(G);
   Eigen::MatrixXd Wt = W.transpose();
+  if (gram_out) {
+    gram_out->resize(size_t(N) * N);
+    for (uint32_t i = 0; i < N; ++i)
+      for (uint32_t j = 0; j < N; ++j) (*gram_out)[size_t(i) * N + j] = G(i, j);
+  }
+  if (real) real->resize(size_t(V) * N);
 
   const uint32_t block = 1024;
   int nt = std::max(1, std::min(threads, int((V + block - 1) / block)));
@@ -36,9 +44,10 @@ std::vector<int32_t> fit_features(const double* disp, uint32_t V, uint32_t T,
         Eigen::MatrixXd C = gram.solve(Wt * X.leftCols(b));  // N x b
         const double cap = double(kMaxCodedMagnitude);
         for (uint32_t i = 0; i < b; ++i)
-          for (uint32_t j = 0; j < N; ++j)
-            out[size_t(v0 + i) * N + j] =
-                int32_t(std::max(-cap, std::min(cap, std::nearbyint(C(j, i)))));
+          for (uint32_t j = 0; j < N; ++j) {
+            out[size_t(v0 + i) * N + j] = int32_t(std::max(-cap, std::min(cap, std::nearbyint(C(j, i)))));
+            if (real) (*real)[size_t(v0 + i) * N + j] = C(j, i);
+          }
       }
     });
   }

@@ -166,6 +166,9 @@ StreamPlan Configuration::plan() const {
   p.chosen = chosen.empty() ? nullptr : chosen.data();
   p.basis = &basis;
   p.base = base;
+  p.real = real.empty() ? nullptr : real.data();
+  p.gram = gram.empty() ? nullptr : gram.data();
+  p.lambda = lambda;
   return p;
 }
 
@@ -183,7 +186,11 @@ Configuration configure(const Problem& pr, const Pca& pca, uint32_t n, int q8, c
         c.features[size_t(v) * n + j] =
             int32_t(std::max(-cap, std::min(cap, std::nearbyint((*coef)[size_t(v) * ncoef + j] / q))));
   } else {
-    c.features = fit_features(pr.disp.data(), pr.V, pr.T, c.basis, pr.threads);
+    bool rdo = o.rdo > 0 && n > 0;
+    c.features = fit_features(pr.disp.data(), pr.V, pr.T, c.basis, pr.threads, rdo ? &c.real : nullptr,
+                              rdo ? &c.gram : nullptr);
+    // At high rate one bit buys ln(2)/6 of a squared step of error.
+    c.lambda = rdo ? o.rdo * std::log(2.0) / 6 : 0;
   }
   c.chosen = choose_gates(pr, c.features, n, o);
   c.header = header_for(pr, n, q8, o);

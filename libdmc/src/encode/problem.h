@@ -59,6 +59,8 @@ struct Configuration {
   CodedBasis basis;
   std::vector<int32_t> features;
   std::vector<uint32_t> chosen;
+  std::vector<double> real, gram;  // for rate-distortion optimised quantisation
+  double lambda = 0;
   const float* base = nullptr;
   StreamPlan plan() const;
 };

@@ -23,8 +23,11 @@ class FeatureEncoder {
         s0_(p.header.strategy == kS0),
         geometric_(p.header.predictor == kPredGeometric),
         ref_bits_(reference_bits(p.header.vertex_count)),
-        C_(p.features),
+        C_(p.features, p.features + size_t(p.header.vertex_count) * p.header.basis_size),
         chosen_(p.chosen),
+        real_(p.real),
+        gram_(p.gram),
+        lambda_(p.real && p.gram ? p.lambda : 0),
         base_(p.base),
         known_(known),
         flags_(flags),
@@ -63,7 +66,8 @@ class FeatureEncoder {
   }
 
   void predict(const Gate& g) {
-    const int32_t *a = row(g.v1), *b = row(g.v2), *c = row(g.v3), *d = row(g.v4);
+    const int32_t *a = row(g.v1), *b = row(g.v2), *c = row(g.v3);
+    int32_t* d = &C_[size_t(g.v4) * N_];
     GateWeights w;
     if (geometric_)
       w = geometric_weights(base_ + 3 * size_t(g.v1), base_ + 3 * size_t(g.v2), base_ + 3 * size_t(g.v3),
@@ -71,9 +75,13 @@ class FeatureEncoder {
     const int32_t *r1 = stored(g.v1), *r2 = stored(g.v2), *r3 = stored(g.v3);
     int32_t* res = &stored_[size_t(g.v4) * N_];
     contexts_.begin();
+    if (lambda_ > 0) start_rdo(g.v4, d);
     for (uint32_t j = 0; j < N_; ++j) {
       int32_t r = int32_t(d[j] - gate_prediction(a, b, c, j, w));
-      encode_signed(*res_, contexts_.model(j, r1[j], r2[j], r3[j]), contexts_.sign(j, r1[j], r2[j], r3[j]), r);
+      IntModel& m = contexts_.model(j, r1[j], r2[j], r3[j]);
+      BitModel& s = contexts_.sign(j, r1[j], r2[j], r3[j]);
+      if (lambda_ > 0 && r != 0) r = rdo_step(d, j, r, m, s);
+      encode_signed(*res_, m, s, r);
       res[j] = r;
       contexts_.absorb(j, r);
     }
@@ -83,7 +91,29 @@ class FeatureEncoder {
   bool failed() const { return false; }
 
  private:
-  const int32_t* row(uint32_t v) const { return C_ + size_t(v) * N_; }
+  const int32_t* row(uint32_t v) const { return &C_[size_t(v) * N_]; }
+
+  // g = G (c - c*): the gradient of this vertex's squared error in the
+  // feature coordinates, kept current as components change.
+  void start_rdo(uint32_t v, const int32_t* c) {
+    grad_.assign(N_, 0.0);
+    const double* x = real_ + size_t(v) * N_;
+    for (uint32_t i = 0; i < N_; ++i) {
+      double s = 0;
+      for (uint32_t k = 0; k < N_; ++k) s += gram_[size_t(i) * N_ + k] * (double(c[k]) - x[k]);
+      grad_[i] = s;
+    }
+  }
+
+  int32_t rdo_step(int32_t* c, uint32_t j, int32_t r, const IntModel& m, const BitModel& s) {
+    const int32_t delta = r > 0 ? -1 : 1;
+    double added = gram_[size_t(j) * N_ + j] + 2 * delta * grad_[j];  // error of c_j + delta
+    double saved = signed_cost(m, s, r, BitCost::cost_of) - signed_cost(m, s, r + delta, BitCost::cost_of);
+    if (added >= lambda_ * gram_[size_t(j) * N_ + j] * saved) return r;
+    c[j] += delta;
+    for (uint32_t i = 0; i < N_; ++i) grad_[i] += gram_[size_t(i) * N_ + j] * delta;
+    return r + delta;
+  }
   const int32_t* stored(uint32_t v) const { return &stored_[size_t(v) * N_]; }
 
   // The decoded vertex whose features are closest (L1) to v's, if it beats
@@ -111,8 +141,12 @@ class FeatureEncoder {
   uint32_t N_, V_;
   bool s0_, geometric_;
   int ref_bits_;
-  const int32_t* C_;
+  std::vector<int32_t> C_;  // features, adjusted by the rate-distortion choices
   const uint32_t* chosen_;
+  const double* real_;
+  const double* gram_;
+  double lambda_;
+  std::vector<double> grad_;
   const float* base_;
   const uint8_t* known_;
   Coder* flags_;

@@ -18,6 +18,13 @@ struct StreamPlan {
   const int32_t* features = nullptr;  // V x N
   const uint32_t* chosen = nullptr;   // per vertex, for S1..S3
   const float* base = nullptr;        // V x 3 decoded base, for the geometric predictor
+  // Rate-distortion optimised quantisation: with the least-squares optimum
+  // |real| (V x N, units of Q) and the Gram matrix |gram| (N x N) of the
+  // decoded basis, a residual moves one step toward zero when the bits it
+  // saves are worth more than |lambda| times the error it adds.
+  const double* real = nullptr;
+  const double* gram = nullptr;
+  double lambda = 0;
   const CodedBasis* basis = nullptr;
 };
 

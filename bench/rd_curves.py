@@ -1,0 +1,132 @@
+#!/usr/bin/env python3
+"""Rate-distortion curves of dmc against gltfpack (and brotli on its output),
+with the paper's points, like the paper's Figs. 4 to 6.
+
+For each dataset: dmc at several KG errors (`dmc encode --error E`), and
+gltfpack with meshopt compression at several position precisions
+(`gltfpack -cc -af 0 -vp B`; without -af 0 it resamples the frame
+animation), both measured by `dmc compare` (world space, vertices matched
+by trajectory), and gltfpack's output also after `brotli -q 11`. For every
+dmc point the smallest gltfpack file with equal or lower KG error is found,
+and the ratio of sizes reported (the goal: at most 1/5).
+
+usage: bench/rd_curves.py [--out DIR]   (writes rd-curves.md, rd-curves.json and rd-<set>.png)
+Needs: the dmc build, npm packages in viewer-sample/ (gltfpack), brotli, python3-matplotlib.
+"""
+import argparse, json, os, shutil, subprocess, sys, tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SETS = {"horse-gallop": "Horse", "dance": "Dance", "cow": "Cow", "chicken": "Chicken"}
+DMC_ERRORS = [1.0, 0.5, 0.2, 0.1, 0.05, 0.02, 0.01, 0.005, 0.002]
+GLTFPACK_BITS = [6, 8, 10, 11, 12, 13, 14, 15, 16]
+
+
+def run(cmd, **kw):
+    r = subprocess.run(cmd, capture_output=True, text=True, **kw)
+    if r.returncode != 0:
+        raise RuntimeError(" ".join(cmd) + ": " + r.stderr.strip())
+    return r.stdout
+
+
+def compare(dmc, orig, cand):
+    return json.loads(run([dmc, "compare", orig, cand, "--json"]))
+
+
+def paper_points(reference, dataset):
+    pts = []
+    for line in open(os.path.join(reference, "paper-table1.tsv")):
+        if line.startswith("#") or line.startswith("dataset"):
+            continue
+        c = line.split("\t")
+        if c[0] == dataset:
+            pts.append((float(c[1]), float(c[7])))
+    return pts
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--dmc", default=os.path.join(ROOT, "build/converter/dmc"))
+    ap.add_argument("--data", default=os.path.join(ROOT, "../shared/data"))
+    ap.add_argument("--reference", default=os.path.join(ROOT, "../shared/reference"))
+    ap.add_argument("--out", default=os.path.join(ROOT, "out/bench"))
+    ap.add_argument("--gltfpack", default=os.path.join(ROOT, "viewer-sample/node_modules/.bin/gltfpack"))
+    a = ap.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    if not shutil.which("brotli"):
+        sys.exit("brotli not found (apt-get install brotli)")
+    results = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, paper_name in SETS.items():
+            src = os.path.join(a.data, name + ".glb")
+            if not os.path.exists(src):
+                print("skip", name, "(not present)")
+                continue
+            errors = sorted(set(DMC_ERRORS + [e for e, _ in paper_points(a.reference, paper_name)]), reverse=True)
+            dmc_pts, gp_pts = [], []
+            for e in errors:
+                out = os.path.join(tmp, "d.glb")
+                run([a.dmc, "encode", src, "-o", out, "--error", str(e), "-q"])
+                c = compare(a.dmc, src, out)
+                dmc_pts.append({"target": e, "kg": c["kg_error_pct"], "bytes": c["bytes"], "bpfv": c["bpfv"]})
+                vf = c["vertices"] * c["frames"]
+                print(f"{name} dmc E={e}: KG {c['kg_error_pct']:.4f}% {c['bytes']} bytes {c['bpfv']:.3f} bpfv", flush=True)
+            for b in GLTFPACK_BITS:
+                out = os.path.join(tmp, "g.glb")
+                run([a.gltfpack, "-i", src, "-o", out, "-cc", "-af", "0", "-vp", str(b)])
+                c = compare(a.dmc, src, out)
+                br = out + ".br"
+                run(["brotli", "-q", "11", "-f", "-o", br, out])
+                nb = os.path.getsize(br)
+                gp_pts.append({"bits": b, "kg": c["kg_error_pct"], "bytes": c["bytes"], "brotli_bytes": nb,
+                               "bpfv": c["bpfv"], "brotli_bpfv": 8 * nb / vf})
+                print(f"{name} gltfpack -vp {b}: KG {c['kg_error_pct']:.4f}% {c['bytes']} bytes, brotli {nb}", flush=True)
+            for p in dmc_pts:
+                ok = [g for g in gp_pts if g["kg"] <= p["kg"]]
+                if ok:
+                    best = min(ok, key=lambda g: g["brotli_bytes"])
+                    p["gltfpack_bits"] = best["bits"]
+                    p["gltfpack_kg"] = best["kg"]
+                    p["gltfpack_brotli_bytes"] = best["brotli_bytes"]
+                    p["gltfpack_bytes"] = min(g["bytes"] for g in ok)
+                    p["ratio_vs_brotli"] = p["bytes"] / best["brotli_bytes"]
+            results[name] = {"dmc": dmc_pts, "gltfpack": gp_pts, "paper": paper_points(a.reference, paper_name)}
+    json.dump(results, open(os.path.join(a.out, "rd-curves.json"), "w"), indent=1)
+    with open(os.path.join(a.out, "rd-curves.md"), "w") as f:
+        f.write("| set | dmc target E % | dmc KG % | dmc bytes | dmc bpfv | gltfpack -vp (KG <= dmc) | its KG % | gltfpack bytes | +brotli bytes | dmc / (gltfpack+brotli) | <= 1/5 |\n")
+        f.write("|---|---|---|---|---|---|---|---|---|---|---|\n")
+        for name, r in results.items():
+            for p in r["dmc"]:
+                if "ratio_vs_brotli" in p:
+                    f.write(f"| {name} | {p['target']} | {p['kg']:.4f} | {p['bytes']} | {p['bpfv']:.3f} | {p['gltfpack_bits']} | "
+                            f"{p['gltfpack_kg']:.4f} | {p['gltfpack_bytes']} | {p['gltfpack_brotli_bytes']} | "
+                            f"{p['ratio_vs_brotli']:.3f} | {'yes' if p['ratio_vs_brotli'] <= 0.2 else 'NO'} |\n")
+                else:
+                    f.write(f"| {name} | {p['target']} | {p['kg']:.4f} | {p['bytes']} | {p['bpfv']:.3f} | none reaches it | | | | | |\n")
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        for name, r in results.items():
+            fig, ax = plt.subplots(figsize=(6.4, 4.4))
+            ax.plot([p["kg"] for p in r["dmc"]], [p["bpfv"] for p in r["dmc"]], "o-", label="dmc (whole GLB)")
+            ax.plot([g["kg"] for g in r["gltfpack"]], [g["bpfv"] for g in r["gltfpack"]], "s--", label="gltfpack -cc")
+            ax.plot([g["kg"] for g in r["gltfpack"]], [g["brotli_bpfv"] for g in r["gltfpack"]], "^--",
+                    label="gltfpack -cc + brotli -q 11")
+            ax.plot([e for e, _ in r["paper"]], [b for _, b in r["paper"]], "k*", markersize=11, label="Vasa 2011, K_e/S2")
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlabel("KG error (%)")
+            ax.set_ylabel("rate (bits per frame and vertex)")
+            ax.set_title(f"{name}: rate-distortion")
+            ax.grid(True, which="both", alpha=0.3)
+            ax.legend()
+            fig.tight_layout()
+            fig.savefig(os.path.join(a.out, f"rd-{name}.png"), dpi=110)
+            plt.close(fig)
+    except ImportError:
+        print("matplotlib not available: no plots")
+    print("wrote", os.path.join(a.out, "rd-curves.md"))
+
+
+if __name__ == "__main__":
+    main()
