@@ -1,0 +1,172 @@
+// Makes the test inputs with the native dmc binary ($DMC, default
+// /work/main/build/converter/dmc, else ../build/converter/dmc): compressed
+// files, their native decodes (`dmc decode`, the reference for bit identity)
+// and a manifest, in test-output/data/. Datasets that are absent are skipped
+// with a message. Nothing here is committed.
+//
+// Usage: node tests/make-inputs.mjs [--quick]   (--quick: bundled samples only)
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdirSync, readFileSync, statSync, writeFileSync } from 'node:fs';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { readGLB, accessorArray, primitiveTriangles } from './lib/glb.mjs';
+import { appendView, writeGLB } from './lib/glb-write.mjs';
+
+const HERE = dirname(fileURLToPath(import.meta.url));
+const ROOT = resolve(HERE, '../..');
+export const OUT = resolve(HERE, '../test-output/data');
+const SHARED = process.env.DMC_DATA || resolve(ROOT, '../shared/data');
+
+export function dmcBinary() {
+  const candidates = [process.env.DMC, '/work/main/build/converter/dmc', join(ROOT, 'build/converter/dmc')].filter(Boolean);
+  for (const c of candidates) if (existsSync(c)) return c;
+  throw new Error('native dmc binary not found (set DMC=/path/to/dmc); tried ' + candidates.join(', '));
+}
+
+function run(bin, args) {
+  return execFileSync(bin, args, { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] });
+}
+
+// Adds NORMAL to the base and to every target of a plain (non-Draco) file:
+// area-weighted vertex normals of each frame, as displacements from frame 0.
+function withNormals(src, dst) {
+  const g = readGLB(src);
+  const json = JSON.parse(JSON.stringify(g.json));
+  let bin = g.bin.slice();
+  for (const mesh of json.meshes)
+    for (const prim of mesh.primitives) {
+      if (!prim.targets) continue;
+      const base = accessorArray(g, prim.attributes.POSITION);
+      const tris = primitiveTriangles(g, prim);
+      const normals = (pos) => {
+        const n = new Float32Array(pos.length);
+        for (let f = 0; f < tris.length; f += 3) {
+          const a = 3 * tris[f], b = 3 * tris[f + 1], c = 3 * tris[f + 2];
+          const ux = pos[b] - pos[a], uy = pos[b + 1] - pos[a + 1], uz = pos[b + 2] - pos[a + 2];
+          const vx = pos[c] - pos[a], vy = pos[c + 1] - pos[a + 1], vz = pos[c + 2] - pos[a + 2];
+          const nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+          for (const i of [a, b, c]) { n[i] += nx; n[i + 1] += ny; n[i + 2] += nz; }
+        }
+        for (let i = 0; i < n.length; i += 3) {
+          const l = Math.hypot(n[i], n[i + 1], n[i + 2]) || 1;
+          n[i] /= l; n[i + 1] /= l; n[i + 2] /= l;
+        }
+        return n;
+      };
+      const n0 = normals(base);
+      const addAccessor = (data, bounds) => {
+        let view;
+        [bin, view] = appendView(json, bin, data);
+        const acc = { bufferView: view, componentType: 5126, count: data.length / 3, type: 'VEC3' };
+        if (bounds) {
+          acc.min = [0, 1, 2].map((a) => Math.min(...data.filter((_, i) => i % 3 === a)));
+          acc.max = [0, 1, 2].map((a) => Math.max(...data.filter((_, i) => i % 3 === a)));
+        }
+        json.accessors.push(acc);
+        return json.accessors.length - 1;
+      };
+      prim.attributes.NORMAL = addAccessor(n0, false);
+      for (const t of prim.targets) {
+        const d = accessorArray(g, t.POSITION);
+        const p = base.map((x, i) => x + d[i]);
+        const n = normals(p).map((x, i) => x - n0[i]);
+        t.NORMAL = addAccessor(n, true);
+      }
+    }
+  writeGLB(dst, json, bin);
+}
+
+// Two nodes share the mesh, whose primitive is listed twice (three.js then
+// builds a Group of two meshes over one cached geometry).
+function withReuse(src, dst) {
+  const g = readGLB(src);
+  const json = JSON.parse(JSON.stringify(g.json));
+  const mesh = json.meshes[0];
+  mesh.primitives.push(JSON.parse(JSON.stringify(mesh.primitives[0])));
+  const node = json.nodes.findIndex((n) => n.mesh === 0);
+  const copy = JSON.parse(JSON.stringify(json.nodes[node]));
+  delete copy.children;
+  copy.name = (copy.name || 'node') + '-copy';
+  copy.translation = [(copy.translation || [0, 0, 0])[0] + 2.5, ...(copy.translation || [0, 0, 0]).slice(1)];
+  json.nodes.push(copy);
+  json.scenes[json.scene || 0].nodes.push(json.nodes.length - 1);
+  writeGLB(dst, json, g.bin);
+}
+
+function stamp(parts) {
+  return JSON.stringify(parts.map((p) => (typeof p === 'string' && existsSync(p) ? [p, statSync(p).mtimeMs, statSync(p).size] : p)));
+}
+
+export function makeInputs({ quick = false, log = console.log } = {}) {
+  const dmc = dmcBinary();
+  mkdirSync(OUT, { recursive: true });
+  const self = fileURLToPath(import.meta.url);
+  const cases = [];
+  const skipped = [];
+
+  const encode = (name, source, args, extra = {}) => {
+    if (!existsSync(source)) { skipped.push(name + ': ' + source + ' is absent'); return null; }
+    const compressed = join(OUT, name + '.dmc.glb');
+    const decoded = join(OUT, name + '.decoded.glb');
+    const infoPath = join(OUT, name + '.info.json');
+    const stampPath = join(OUT, name + '.stamp');
+    const want = stamp([dmc, source, self, args.join(' '), extra.derive ? String(extra.derive) : '']);
+    if (!(existsSync(stampPath) && readFileSync(stampPath, 'utf8') === want && existsSync(decoded) && existsSync(infoPath))) {
+      const t0 = Date.now();
+      let step = 'encode';
+      try {
+        run(dmc, ['encode', source, '-o', compressed, '-q', ...args]);
+        if (extra.derive) extra.derive(compressed, compressed);
+        step = 'decode';
+        run(dmc, ['decode', compressed, '-o', decoded]);
+        step = 'info';
+        writeFileSync(infoPath, run(dmc, ['info', compressed, '--json']));
+      } catch (e) {
+        skipped.push(name + ': dmc ' + step + ' ' + args.join(' ') + ' failed: ' + String(e.stderr || e.message).trim().split('\n').pop());
+        return null;
+      }
+      writeFileSync(stampPath, want);
+      log('  made ' + name + ' (' + ((Date.now() - t0) / 1000).toFixed(1) + ' s)');
+    }
+    const json = readGLB(compressed).json;
+    const c = {
+      name, source, original: extra.original || source, compressed, decoded, args,
+      draco: (json.extensionsUsed || []).includes('KHR_draco_mesh_compression'),
+      fallback: !(json.extensionsRequired || []).includes('DMC_mesh_morph_compression'),
+      info: JSON.parse(readFileSync(infoPath, 'utf8')), ...extra,
+    };
+    delete c.derive;
+    cases.push(c);
+    return c;
+  };
+
+  const samples = join(ROOT, 'samples');
+  encode('wave-sheet', join(samples, 'wave-sheet.glb'), [], { browser: true });
+  encode('bending-tube-raw', join(samples, 'bending-tube.glb'), ['--base', 'raw']);
+  encode('blob-moon-fallback', join(samples, 'blob-moon.glb'), ['--fallback', '--base', 'raw']);
+  encode('wave-sheet-fallback', join(samples, 'wave-sheet.glb'), ['--fallback']);
+  encode('blob-moon-parallelogram', join(samples, 'blob-moon.glb'), ['--predictor', 'parallelogram', '--base', 'raw']);
+  const normalsSrc = join(OUT, 'wave-sheet-normals.src.glb');
+  if (!existsSync(normalsSrc) || statSync(normalsSrc).mtimeMs < statSync(self).mtimeMs) withNormals(join(samples, 'wave-sheet.glb'), normalsSrc);
+  encode('wave-normals', normalsSrc, [], { browser: true });
+  encode('wave-normals-raw', normalsSrc, ['--base', 'raw']);
+  encode('wave-normals-recompute', normalsSrc, ['--target-normals', 'recompute', '--base', 'raw']);
+  encode('wave-reuse', join(samples, 'wave-sheet.glb'), [], { derive: withReuse, browser: true, reuse: true });
+  encode('bending-tube-reuse-raw', join(samples, 'bending-tube.glb'), ['--base', 'raw'], { derive: withReuse, reuse: true });
+  if (!quick) {
+    encode('horse-gallop', join(SHARED, 'horse-gallop.glb'), [], { browser: true, dataset: true });
+    encode('flamingo', join(SHARED, 'realworld/flamingo.glb'), [], { browser: true, realworld: true });
+    encode('realworld-horse', join(SHARED, 'realworld/horse.glb'), [], { realworld: true });
+    encode('robot-expressive', join(SHARED, 'realworld/robot-expressive.glb'), [], { realworld: true });
+    encode('robot-expressive-raw', join(SHARED, 'realworld/robot-expressive.glb'), ['--base', 'raw'], { browser: true, realworld: true });
+  }
+  const manifest = { dmc, cases, skipped };
+  writeFileSync(join(OUT, 'manifest.json'), JSON.stringify(manifest, null, 1));
+  for (const s of skipped) log('  skipped ' + s);
+  return manifest;
+}
+
+if (resolve(process.argv[1] || '') === fileURLToPath(import.meta.url)) {
+  const m = makeInputs({ quick: process.argv.includes('--quick') });
+  console.log('test inputs: ' + m.cases.length + ' cases in ' + OUT + ' (dmc: ' + m.dmc + ')');
+}
