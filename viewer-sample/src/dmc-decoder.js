@@ -115,6 +115,28 @@ function dmcCore(exports) {
   };
 }
 
+// What the standalone module may import (self-contained, workers get its
+// source too): emscripten_notify_memory_growth (nothing to do: the views are
+// refreshed on use), and the few WASI calls the C runtime can pull in.
+function dmcImports(module, memory) {
+  const wasi = {
+    clock_time_get(id, precision, out) {
+      const ns = BigInt(Math.round((id === 0 ? Date.now() : performance.now()) * 1e6));
+      new DataView(memory().buffer).setBigUint64(out, ns, true);
+      return 0;
+    },
+    proc_exit(code) { throw new Error('DMC decoder: the WebAssembly module exited (' + code + ')'); },
+  };
+  const imports = {};
+  for (const im of WebAssembly.Module.imports(module)) {
+    if (im.kind !== 'function') continue;
+    const table = imports[im.module] || (imports[im.module] = {});
+    if (im.module === 'wasi_snapshot_preview1') table[im.name] = wasi[im.name] || (() => 52);  // ENOSYS
+    else table[im.name] = () => {};
+  }
+  return imports;
+}
+
 // Worker body (source text only, see useWorkers).
 function dmcWorkerMain() {
   let core = null;
@@ -132,12 +154,9 @@ function dmcWorkerMain() {
     const d = event.data;
     if (d.close) { self.close(); return; }
     if (d.module) {
-      const imports = {};
-      for (const im of WebAssembly.Module.imports(d.module)) {
-        if (im.kind !== 'function') continue;
-        (imports[im.module] = imports[im.module] || {})[im.name] = () => {};
-      }
-      WebAssembly.instantiate(d.module, imports).then((instance) => {
+      let memory = null;
+      WebAssembly.instantiate(d.module, dmcImports(d.module, () => memory)).then((instance) => {
+        memory = instance.exports.memory;
         if (instance.exports._initialize) instance.exports._initialize();
         core = dmcCore(instance.exports);
         self.postMessage({ ready: true });
@@ -166,16 +185,6 @@ async function compileFrom(source) {
   return WebAssembly.compile(await response.arrayBuffer());
 }
 
-function importsFor(module) {
-  const imports = {};
-  for (const im of WebAssembly.Module.imports(module)) {
-    if (im.kind !== 'function') continue;
-    // emscripten_notify_memory_growth is the only import; the views are
-    // refreshed on use, so it has nothing to do.
-    (imports[im.module] = imports[im.module] || {})[im.name] = () => {};
-  }
-  return imports;
-}
 
 export function createDMCDecoder(options = {}) {
   if (typeof WebAssembly !== 'object') {
@@ -191,7 +200,9 @@ export function createDMCDecoder(options = {}) {
     if (!readyPromise) {
       readyPromise = compileFrom(options.wasm || DEFAULT_WASM).then(async (m) => {
         module = m;
-        const instance = await WebAssembly.instantiate(m, importsFor(m));
+        let memory = null;
+        const instance = await WebAssembly.instantiate(m, dmcImports(m, () => memory));
+        memory = instance.exports.memory;
         if (instance.exports._initialize) instance.exports._initialize();
         core = dmcCore(instance.exports);
       });
@@ -215,7 +226,7 @@ export function createDMCDecoder(options = {}) {
   }
   function createWorker() {
     if (!workerUrl) {
-      const source = dmcCore.toString() + '\n(' + dmcWorkerMain.toString() + ')();\n';
+      const source = dmcCore.toString() + '\n' + dmcImports.toString() + '\n(' + dmcWorkerMain.toString() + ')();\n';
       workerUrl = URL.createObjectURL(new Blob([source], { type: 'text/javascript' }));
     }
     const worker = { object: new Worker(workerUrl), pending: 0, broken: false };

@@ -108,7 +108,7 @@ function updateFrameLabel(time) {
   const times = state.frameTimes;
   let k = 0;
   const clip = state.decoded.clip;
-  const t = clip && clip.duration > 0 ? time % clip.duration : time;
+  const t = !clip ? time : clip.duration > 0 ? time % clip.duration : 0;
   while (k + 1 < times.length && times[k + 1] <= t + 1e-6) ++k;
   state.frame = k;
   $('frame').value = String(k);
@@ -133,13 +133,15 @@ async function parseGLB(bytes, name) {
   const gltf = await loader.parseAsync(bytes, '');
   const loadMs = performance.now() - t0;
   const plugin = gltf.parser.plugins[EXT];
-  const clip = gltf.animations[0] || null;
+  // The clip to play: ?clip=N, else the first that animates morph weights.
+  const morphClip = gltf.animations.find((c) => c.tracks.some((t) => t.name.endsWith('.morphTargetInfluences')));
+  const clip = gltf.animations[Number(params.get('clip'))] || morphClip || gltf.animations[0] || null;
   const scene = makeScene();
   scene.add(gltf.scene);
   let mixer = null;
   if (clip) {
     mixer = new THREE.AnimationMixer(gltf.scene);
-    for (const c of gltf.animations) mixer.clipAction(c).play();
+    mixer.clipAction(clip).play();
   }
   return { gltf, scene, mixer, clip, bytes: bytes.byteLength, name, loadMs, plugin };
 }
@@ -227,11 +229,17 @@ function showStats() {
   $('stats').innerHTML = rows.map(([k, v]) => '<tr><td>' + k + '</td><td>' + String(v).replace(/</g, '&lt;') + '</td></tr>').join('');
 }
 
+// Frame k: the k-th key time of the clip's morph weight tracks (of all its
+// tracks when it has none); without a clip, target k at full weight.
 function frameTimesOf(entry) {
+  if (!entry.clip) {
+    let T = 0;
+    entry.gltf.scene.traverse((o) => { if (o.morphTargetInfluences) T = Math.max(T, o.morphTargetInfluences.length); });
+    return Array.from({ length: T + 1 }, (_, k) => k);
+  }
   const times = new Set([0]);
-  if (entry.clip)
-    for (const track of entry.clip.tracks)
-      if (track.name.endsWith('.morphTargetInfluences')) for (const t of track.times) times.add(Math.round(t * 1e6) / 1e6);
+  const morph = entry.clip.tracks.filter((t) => t.name.endsWith('.morphTargetInfluences'));
+  for (const track of morph.length ? morph : entry.clip.tracks) for (const t of track.times) times.add(Math.round(t * 1e6) / 1e6);
   return [...times].sort((a, b) => a - b);
 }
 

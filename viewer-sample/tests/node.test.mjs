@@ -72,7 +72,11 @@ test('WebAssembly module: size, imports, exports, no encoder code', () => {
   console.log(`# dmc_decoder.wasm: ${bytes.length} bytes, ${gz} gzipped`);
   assert.ok(gz < 32 * 1024, 'gzipped size ' + gz + ' is over 32 KB');
   const m = new WebAssembly.Module(bytes);
-  assert.deepEqual(WebAssembly.Module.imports(m).map((i) => i.module + '.' + i.name), ['env.emscripten_notify_memory_growth']);
+  // Only imports dmc-decoder.js implements.
+  const imports = WebAssembly.Module.imports(m).map((i) => i.module + '.' + i.name);
+  const known = ['env.emscripten_notify_memory_growth', 'wasi_snapshot_preview1.clock_time_get', 'wasi_snapshot_preview1.proc_exit'];
+  assert.deepEqual(imports.filter((i) => !known.includes(i)), [], 'unexpected imports');
+  console.log('# imports: ' + imports.join(', '));
   const exports = WebAssembly.Module.exports(m).map((e) => e.name);
   for (const e of ['memory', 'malloc', 'free', 'dmcw_info', 'dmcw_decode', 'dmcw_error_detail', 'dmcw_result_string'])
     assert.ok(exports.includes(e), 'missing export ' + e);

@@ -1,0 +1,194 @@
+// Browser tests: Debian's chromium (playwright-core, headless, SwiftShader
+// WebGL) opens index.html on each test file through GLTFLoader + DRACOLoader +
+// the plugin, plays to a frame and checks that
+//  - the decoded targets equal the native decode bit for bit (SHA-256),
+//  - V, F, T match `dmc info`, the KG error matches `dmc compare`,
+//  - the canvas is not blank and frame k differs from frame 0.
+// Screenshots go to test-output/screens/.
+//
+// Run: node --test tests/browser.test.mjs (run-tests.sh makes the inputs first)
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdirSync, symlinkSync, unlinkSync } from 'node:fs';
+import { basename, dirname, join, relative, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { makeInputs, OUT } from './make-inputs.mjs';
+import { serve } from './lib/serve.mjs';
+import { launch, newPage } from './lib/browser.mjs';
+import { readGLB, compressedPrimitives, targetData, sha256 } from './lib/glb.mjs';
+
+const HERE = dirname(fileURLToPath(import.meta.url));
+const ROOT = resolve(HERE, '..');
+const SCREENS = resolve(ROOT, 'test-output/screens');
+const manifest = makeInputs({ quick: process.env.DMC_QUICK === '1', log: () => {} });
+for (const s of manifest.skipped) console.log('# skipped input ' + s);
+mkdirSync(SCREENS, { recursive: true });
+
+let server, browser;
+before(async () => {
+  server = await serve(ROOT);
+  browser = await launch();
+});
+after(async () => {
+  if (browser) await browser.close();
+  if (server) await server.close();
+});
+
+// The original next to the test data, so the static server can serve it.
+function servedOriginal(c) {
+  const link = join(OUT, c.name + '.orig.glb');
+  if (existsSync(link)) unlinkSync(link);
+  symlinkSync(resolve(c.original), link);
+  return relative(ROOT, link);
+}
+
+function nativeHashes(c) {
+  const dec = readGLB(c.decoded), comp = readGLB(c.compressed);
+  const out = {};
+  for (const { mesh, primitive, ext } of compressedPrimitives(comp)) {
+    const dp = dec.json.meshes[mesh].primitives[primitive];
+    const key = mesh + '/' + primitive;
+    out[key] = { position: sha256(targetData(dec, dp)) };
+    if (ext.attributes && ext.attributes.NORMAL !== undefined) out[key].normal = sha256(targetData(dec, dp, 'NORMAL'));
+  }
+  return out;
+}
+
+function mostDisplacedFrame(c) {
+  const dec = readGLB(c.decoded), comp = readGLB(c.compressed);
+  const [{ mesh, primitive }] = compressedPrimitives(comp);
+  const dp = dec.json.meshes[mesh].primitives[primitive];
+  const all = targetData(dec, dp);
+  const n = all.length / dp.targets.length;
+  let best = 1, bestMax = -1;
+  for (let k = 0; k < dp.targets.length; ++k) {
+    let m = 0;
+    for (let i = k * n; i < (k + 1) * n; ++i) m = Math.max(m, Math.abs(all[i]));
+    if (m > bestMax) { bestMax = m; best = k + 1; }
+  }
+  return best;
+}
+
+function thumbDiff(a, b) {
+  let n = 0;
+  for (let i = 0; i < a.length; ++i) if (Math.abs(a[i] - b[i]) > 6) ++n;
+  return n;
+}
+
+async function openViewer(c, { workers = 1, original = true } = {}) {
+  const page = await newPage(browser.context, (m) => { if (!/GPU stall|THREE\.Clock/.test(m)) console.log('#' + m); });
+  const q = new URLSearchParams({ url: relative(ROOT, c.compressed), frame: '0', workers: String(workers) });
+  if (original) q.set('original', servedOriginal(c));
+  await page.goto(server.url + 'index.html?' + q.toString());
+  await page.waitForFunction(() => window.viewer && window.viewer.ready, null, { timeout: 60000 });
+  const summary = await page.evaluate(() => window.viewer.ready);
+  return { page, summary };
+}
+
+const browserCases = manifest.cases.filter((c) => c.browser);
+const haveDataset = browserCases.some((c) => c.dataset);
+const haveRealworld = browserCases.some((c) => c.realworld);
+if (!haveDataset) console.log('# horse-gallop not found (../shared/data absent): the bundled samples stand in for it');
+if (!haveRealworld) console.log('# no real-world file found (../shared/data/realworld absent): skipped');
+
+for (const c of browserCases) {
+  test(`browser: ${c.name}`, { timeout: 180000 }, async () => {
+    const { page, summary } = await openViewer(c);
+    try {
+      const s = summary;
+      const prims = c.info.primitives;
+      console.log(`# ${c.name}: ${s.fileBytes} B, V=${s.vertices} F=${s.triangles} T=${s.targets}, decode ${s.decodeMs.toFixed(1)} ms ` +
+        `(${s.worker ? 'worker' : 'main thread'}), load ${s.loadMs.toFixed(1)} ms, KG ${s.kg === null ? 'n/a' : s.kg.toFixed(4) + ' %'}`);
+      assert.equal(s.compressed, true);
+      // One decode per distinct geometry (the reuse files list one primitive twice).
+      assert.equal(s.streams, c.reuse ? 1 : prims.length);
+      // Distinct geometries (reuse: one geometry for both primitives).
+      const geoKeys = new Set(prims.map((p) => p.mesh + '/' + p.primitive));
+      if (!c.reuse) {
+        assert.equal(s.vertices, prims.reduce((a, p) => a + p.vertices, 0));
+        assert.equal(s.triangles, prims.reduce((a, p) => a + p.triangles, 0));
+      }
+      assert.equal(s.targets, Math.max(...prims.map((p) => p.frames - 1)));
+      assert.ok(geoKeys.size > 0);
+      assert.equal(s.worker, true, 'decoded in a worker');
+
+      // Bit identity with the native decoder.
+      const hashes = await page.evaluate(() => window.viewer.hashes());
+      const native = nativeHashes(c);
+      for (const h of hashes) {
+        assert.ok(native[h.key], 'unexpected morph primitive ' + h.key);
+        assert.equal(h.position, native[h.key].position, h.key + ' POSITION targets differ from the native decode');
+        if (native[h.key].normal) assert.equal(h.normal, native[h.key].normal, h.key + ' NORMAL targets differ');
+      }
+      for (const key of Object.keys(native)) assert.ok(hashes.some((h) => h.key === key), key + ' not in the page');
+      console.log(`# ${c.name}: ${hashes.length} primitive(s), SHA-256 equal to dmc decode (${hashes[0].position.slice(0, 16)}...)`);
+
+      // KG error of the page against dmc compare.
+      const cmp = JSON.parse(execFileSync(manifest.dmc, ['compare', c.original, c.compressed, '--json'], { encoding: 'utf8' }));
+      assert.ok(s.kg !== null, 'KG error not computed');
+      assert.ok(Math.abs(s.kg - cmp.kg_error_pct) <= 1e-3 * Math.max(cmp.kg_error_pct, 1e-3) + 1e-6,
+        `KG ${s.kg} in the page, ${cmp.kg_error_pct} from dmc compare`);
+      console.log(`# ${c.name}: KG ${s.kg.toFixed(5)} % (dmc compare ${cmp.kg_error_pct.toFixed(5)} %)`);
+
+      // Rendering: frame 0, a later frame.
+      // The frame whose target moves the most (frame k shows target k-1
+      // when the clip animates the weights one frame per target).
+      const frames = await page.evaluate(() => window.viewer.frameCount);
+      const k = frames === s.targets + 1 ? mostDisplacedFrame(c) : Math.max(1, Math.floor(frames / 3));
+      await page.evaluate(() => window.viewer.setMode('decoded'));
+      await page.evaluate(() => window.viewer.setFrame(0));
+      const s0 = await page.evaluate(() => window.viewer.snapshot());
+      await page.screenshot({ path: join(SCREENS, c.name + '-frame0.png') });
+      await page.evaluate((f) => window.viewer.setFrame(f), k);
+      const sk = await page.evaluate(() => window.viewer.snapshot());
+      await page.screenshot({ path: join(SCREENS, `${c.name}-frame${k}.png`) });
+      const diff = thumbDiff(s0.thumb, sk.thumb);
+      console.log(`# ${c.name}: ${s0.width}x${s0.height}, foreground ${(100 * s0.foreground).toFixed(1)} % at frame 0, ` +
+        `${(100 * sk.foreground).toFixed(1)} % at frame ${k}; ${diff} of 4096 thumbnail cells differ`);
+      assert.ok(s0.foreground > 0.005, 'blank canvas at frame 0');
+      assert.ok(sk.foreground > 0.005, 'blank canvas at frame ' + k);
+      assert.ok(diff >= 8, `frame ${k} looks like frame 0 (${diff} cells differ)`);
+      await page.evaluate(() => window.viewer.setMode('error'));
+      await page.screenshot({ path: join(SCREENS, c.name + '-error-map.png') });
+    } finally {
+      await page.close();
+    }
+  });
+}
+
+test('browser: main-thread fallback (workers=0) decodes the same bits', { timeout: 120000 }, async () => {
+  const c = manifest.cases.find((x) => x.name === 'wave-sheet');
+  const { page, summary } = await openViewer(c, { workers: 0, original: false });
+  try {
+    assert.equal(summary.worker, false);
+    const hashes = await page.evaluate(() => window.viewer.hashes());
+    assert.equal(hashes[0].position, nativeHashes(c)['0/0'].position);
+    console.log(`# wave-sheet on the main thread: ${summary.decodeMs.toFixed(1)} ms, SHA-256 equal`);
+  } finally {
+    await page.close();
+  }
+});
+
+test('browser: a required extension without the plugin fails clearly', { timeout: 120000 }, async () => {
+  const c = manifest.cases.find((x) => x.name === 'wave-sheet');
+  const page = await newPage(browser.context, () => {});
+  try {
+    await page.goto(server.url + 'index.html');
+    const message = await page.evaluate(async (url) => {
+      const { GLTFLoader } = await import('three/addons/loaders/GLTFLoader.js');
+      const { DRACOLoader } = await import('three/addons/loaders/DRACOLoader.js');
+      const { DMCMeshMorphCompression } = await import('./src/DMCMeshMorphCompression.js');
+      const loader = new GLTFLoader();
+      const draco = new DRACOLoader();
+      draco.setDecoderPath('./node_modules/three/examples/jsm/libs/draco/');
+      loader.setDRACOLoader(draco);
+      loader.register((p) => new DMCMeshMorphCompression(p, null));
+      try { await loader.loadAsync(url); return 'loaded'; } catch (e) { return e.message; }
+    }, relative(ROOT, c.compressed));
+    console.log('# ' + message);
+    assert.match(message, /DMC_mesh_morph_compression is required by mesh 0 but no decoder is available/);
+  } finally {
+    await page.close();
+  }
+});
