@@ -20,3 +20,4 @@ target_compile_definitions(dmc_tests PRIVATE
   DMC_CLI="$<TARGET_FILE:dmc>")
 add_dependencies(dmc_tests dmc)
 gtest_discover_tests(dmc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+add_subdirectory(fuzz)

@@ -18,6 +18,16 @@ bool holds(uint64_t section_bytes, uint64_t decisions) {
   return decisions <= kMaxDecisionsPerByte * (section_bytes + kCoderSlackBytes);
 }
 
+// a * b, or UINT64_MAX when it does not fit: a caller may raise the limits
+// far enough for the products below to overflow.
+uint64_t saturating_mul(uint64_t a, uint64_t b) {
+  return b != 0 && a > UINT64_MAX / b ? UINT64_MAX : a * b;
+}
+
+// Slots (3M) and gate codes (6M) are 32-bit in the traversal, whatever limit
+// the caller sets.
+constexpr uint64_t kMaxTrianglesEver = (UINT32_MAX - 1) / 6;
+
 }  // namespace
 
 ParseResult parse_header(const uint8_t* data, size_t size, const dmc_limits& lim,
@@ -53,14 +63,18 @@ ParseResult parse_header(const uint8_t* data, size_t size, const dmc_limits& lim
   const uint64_t V = h->vertex_count, M = h->triangle_count, T = h->target_count,
                  N = h->basis_size;
   if (V > lim.max_vertices) return fail(DMC_ERR_LIMIT, "vertex count above limit");
-  if (M > lim.max_triangles) return fail(DMC_ERR_LIMIT, "triangle count above limit");
+  if (M > lim.max_triangles || M > kMaxTrianglesEver) return fail(DMC_ERR_LIMIT, "triangle count above limit");
   if (T > lim.max_targets) return fail(DMC_ERR_LIMIT, "target count above limit");
   if (N > lim.max_basis_size) return fail(DMC_ERR_LIMIT, "basis size above limit");
   if (T == 0) return fail(DMC_ERR_CORRUPT, "stream has no targets");
   if (N > 3 * T) return fail(DMC_ERR_CORRUPT, "basis size exceeds 3 x targets");
   if (V == 0 && N > 0) return fail(DMC_ERR_CORRUPT, "basis without vertices");
-  if (V * T * 12 > lim.max_output_bytes) return fail(DMC_ERR_LIMIT, "output size above limit");
-  if (V * 3 * T * N > lim.max_work_per_byte * uint64_t(size))
+  const uint64_t output = saturating_mul(V * T, 12);  // V, T < 2^32
+  if (output == UINT64_MAX || output > lim.max_output_bytes)
+    return fail(DMC_ERR_LIMIT, "output size above limit");
+  const uint64_t work = saturating_mul(saturating_mul(V * T, 3), N);
+  const uint64_t allowed = saturating_mul(lim.max_work_per_byte, uint64_t(size));
+  if (work == UINT64_MAX || work > allowed)
     return fail(DMC_ERR_LIMIT, "reconstruction work too large for the stream size");
 
   uint64_t total = 0;

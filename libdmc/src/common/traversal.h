@@ -12,9 +12,24 @@
 #pragma once
 
 #include <cstdint>
+#ifdef DMC_FUZZING_CHECKS
+#include <cstdlib>
+#endif
 
 #include "arena.h"
 #include "mesh_adjacency.h"
+
+// Invariants the fuzz build checks (the storage bounds of the spec, section 8).
+#ifdef DMC_FUZZING_CHECKS
+#define DMC_TRAVERSAL_INVARIANT(c) \
+  do {                             \
+    if (!(c)) std::abort();        \
+  } while (0)
+#else
+#define DMC_TRAVERSAL_INVARIANT(c) \
+  do {                             \
+  } while (0)
+#endif
 
 namespace dmc {
 
@@ -103,6 +118,9 @@ class Traversal {
     while (head_ != tail_ && !vis.failed()) {
       uint32_t code = st_.queue[head_];
       head_ = head_ + 1 == capacity_ ? 0 : head_ + 1;
+#ifdef DMC_FUZZING_CHECKS
+      --queued_;
+#endif
       Gate g = make_gate(code);
       uint32_t t2 = g.far / 3;
       if (st_.tri_done[t2]) continue;
@@ -131,11 +149,16 @@ class Traversal {
   }
 
   void push(uint32_t code) {
+#ifdef DMC_FUZZING_CHECKS
+    DMC_TRAVERSAL_INVARIANT(queued_ + 1 < capacity_);  // the ring never overwrites
+    ++queued_;
+#endif
     st_.queue[tail_] = code;
     tail_ = tail_ + 1 == capacity_ ? 0 : tail_ + 1;
   }
 
   void wait(uint32_t v, uint32_t code) {
+    DMC_TRAVERSAL_INVARIANT(uint64_t(pool_used_) < capacity_ - 1);  // a gate waits once
     uint32_t node = pool_used_++;
     st_.wait_gate[node] = code;
     st_.wait_next[node] = st_.wait_head[v];
@@ -153,6 +176,9 @@ class Traversal {
   uint64_t capacity_;
   uint64_t head_ = 0, tail_ = 0;
   uint32_t pool_used_ = 0;
+#ifdef DMC_FUZZING_CHECKS
+  uint64_t queued_ = 0;
+#endif
 };
 
 }  // namespace dmc

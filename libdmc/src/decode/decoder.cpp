@@ -44,7 +44,9 @@ struct Scratch {
 Scratch reserve(Arena& a, const StreamHeader& h) {
   const uint64_t V = h.vertex_count, T3 = 3 * uint64_t(h.target_count), N = h.basis_size;
   Scratch s;
-  s.adjacency = reserve_adjacency(a, h.vertex_count, N ? h.triangle_count : 0);
+  // Without a basis nothing is traversed: no adjacency, whatever V (a short
+  // stream may claim many vertices when every one is the average).
+  s.adjacency = reserve_adjacency(a, N ? h.vertex_count : 0, N ? h.triangle_count : 0);
   s.traversal = reserve_traversal(a, N ? h.vertex_count : 0, N ? h.triangle_count : 0);
   s.features = a.alloc<int32_t>(V * N);
   s.residuals = a.alloc<int32_t>(V * N);
@@ -415,6 +417,7 @@ dmc_result dmc_decode(const void* data, size_t size, dmc_decode_params* p) {
   Arena arena(block, size_t(need));
   Scratch s = reserve(arena, h);
   dmc_result result = decode_with_scratch(bytes, h, s, p);
+  arena.release();
   if (owned) std::free(block);
   return result;
 }

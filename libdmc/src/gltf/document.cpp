@@ -109,12 +109,17 @@ void for_each_view_ref(Json& root, const std::function<void(Json&)>& f) {
   if (root.contains("images") && root["images"].is_array())
     for (Json& im : root["images"]) visit(im, "bufferView");
   // Extensions (KHR_draco_mesh_compression, ours, and others alike) name
-  // their data by a "bufferView" key.
+  // their data by a "bufferView" key; ours also names the streams of target
+  // NORMAL and TANGENT in its "attributes" (Draco's "attributes" are ids).
   std::function<void(Json&, bool)> walk = [&](Json& j, bool in_ext) {
     if (j.is_object()) {
       for (auto it = j.begin(); it != j.end(); ++it) {
         if (in_ext && it.key() == "bufferView" && it->is_number_integer()) f(*it);
         else walk(*it, in_ext || it.key() == "extensions");
+        if (in_ext && it.key() == "DMC_mesh_morph_compression" && it->is_object() && it->contains("attributes") &&
+            (*it)["attributes"].is_object())
+          for (Json& v : (*it)["attributes"])
+            if (v.is_number_integer()) f(v);
       }
     } else if (j.is_array()) {
       for (Json& e : j) walk(e, in_ext);
