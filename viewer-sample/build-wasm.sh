@@ -1,6 +1,11 @@
 #!/usr/bin/env bash
 # Builds the dmc decoder (and only the decoder) to WebAssembly:
-#   viewer-sample/build/dmc_decoder.wasm
+#   viewer-sample/build/dmc_decoder.wasm       WebAssembly 1.0 (MVP)
+#   viewer-sample/build/dmc_decoder.simd.wasm  with 128-bit SIMD (-msimd128),
+#     which src/dmc-decoder.js picks where the engine validates SIMD; both
+#     produce the same bits (IEEE float32 lanes, no FMA, same summation order)
+#   viewer-sample/build/dmc_decoder*.names.wasm  the same with a name section,
+#     for symbol checks (tests/node.test.mjs)
 # A standalone module (no Emscripten JS runtime): src/dmc-decoder.js
 # instantiates it the same way in browsers, workers and Node, so the tests and
 # the page run the very same binary.
@@ -58,27 +63,33 @@ STAMP="$OUT/dmc_decoder.stamp"
 want="$( { emcc --version | head -1; echo "${COMMON[*]} ${LINK[*]}"; cat "$0";
            for f in "${SOURCES[@]}" "$WRAPPER"; do cat "$ROOT/$f"; done;
            cat "$ROOT"/libdmc/src/common/*.h "$ROOT/libdmc/include/dmc/dmc_decode.h"; } | sha256sum | cut -d' ' -f1)"
-if [ "$FORCE" = 0 ] && [ -f "$OUT/dmc_decoder.wasm" ] && [ -f "$STAMP" ] && [ "$(cat "$STAMP")" = "$want" ]; then
+if [ "$FORCE" = 0 ] && [ -f "$OUT/dmc_decoder.wasm" ] && [ -f "$OUT/dmc_decoder.simd.wasm" ] && [ -f "$STAMP" ] && [ "$(cat "$STAMP")" = "$want" ]; then
   echo "build-wasm: up to date ($OUT/dmc_decoder.wasm)"
   exit 0
 fi
 
-objs=()
-for f in "${SOURCES[@]}"; do
-  o="$OUT/obj/$(basename "${f%.*}").o"
-  em++ "${COMMON[@]}" -std=c++17 -c "$ROOT/$f" -o "$o"
+build_variant() {  # $1: output name, $2...: extra compile flags
+  local name="$1"; shift
+  local dir="$OUT/obj/$name" objs=() f o
+  mkdir -p "$dir"
+  for f in "${SOURCES[@]}"; do
+    o="$dir/$(basename "${f%.*}").o"
+    em++ "${COMMON[@]}" "$@" -std=c++17 -c "$ROOT/$f" -o "$o"
+    objs+=("$o")
+  done
+  o="$dir/dmc_wasm.o"
+  emcc "${COMMON[@]}" "$@" -std=c11 -c "$ROOT/$WRAPPER" -o "$o"
   objs+=("$o")
-done
-o="$OUT/obj/dmc_wasm.o"
-emcc "${COMMON[@]}" -std=c11 -c "$ROOT/$WRAPPER" -o "$o"
-objs+=("$o")
-
-# The release module, and a copy with a name section for symbol checks.
-em++ "${COMMON[@]}" "${objs[@]}" "${LINK[@]}" -o "$OUT/dmc_decoder.wasm"
-em++ "${COMMON[@]}" "${objs[@]}" "${LINK[@]}" --profiling-funcs -o "$OUT/dmc_decoder.names.wasm"
+  em++ "${COMMON[@]}" "$@" "${objs[@]}" "${LINK[@]}" -o "$OUT/$name.wasm"
+  em++ "${COMMON[@]}" "$@" "${objs[@]}" "${LINK[@]}" --profiling-funcs -o "$OUT/$name.names.wasm"
+}
+build_variant dmc_decoder
+build_variant dmc_decoder.simd -msimd128
 rm -f "$OUT"/dmc_decoder*.js  # standalone: no Emscripten glue is emitted or used
 
 echo "$want" > "$STAMP"
-raw=$(stat -c %s "$OUT/dmc_decoder.wasm")
-gz=$(gzip -9c "$OUT/dmc_decoder.wasm" | wc -c)
-echo "build-wasm: $OUT/dmc_decoder.wasm $raw bytes ($gz gzipped)"
+for w in dmc_decoder dmc_decoder.simd; do
+  raw=$(stat -c %s "$OUT/$w.wasm")
+  gz=$(gzip -9c "$OUT/$w.wasm" | wc -c)
+  echo "build-wasm: $OUT/$w.wasm $raw bytes ($gz gzipped)"
+done

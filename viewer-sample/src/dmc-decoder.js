@@ -168,12 +168,16 @@ function dmcWorkerMain() {
   };
 }
 
-const DEFAULT_WASM = new URL('../build/dmc_decoder.wasm', import.meta.url);
+const BASE_WASM = new URL('../build/dmc_decoder.wasm', import.meta.url);
+const SIMD_WASM = new URL('../build/dmc_decoder.simd.wasm', import.meta.url);
+// (func (result v128) i32.const 0 i8x16.splat): valid where SIMD is.
+const SIMD_PROBE = new Uint8Array([0, 97, 115, 109, 1, 0, 0, 0, 1, 5, 1, 96, 0, 1, 123, 3, 2, 1, 0, 10, 8, 1, 6, 0, 65, 0, 253, 15, 11]);
+export const simdSupported = typeof WebAssembly === 'object' && WebAssembly.validate(SIMD_PROBE);
 
 async function compileFrom(source) {
   if (source instanceof WebAssembly.Module) return source;
   if (source instanceof ArrayBuffer || ArrayBuffer.isView(source)) return WebAssembly.compile(source);
-  const url = source instanceof URL ? source : new URL(String(source), globalThis.location ? globalThis.location.href : DEFAULT_WASM);
+  const url = source instanceof URL ? source : new URL(String(source), globalThis.location ? globalThis.location.href : BASE_WASM);
   if (url.protocol === 'file:') {
     const fs = await import('node:fs/promises');
     return WebAssembly.compile(await fs.readFile(url));
@@ -192,13 +196,17 @@ export function createDMCDecoder(options = {}) {
     return { supported: false, ready: Promise.resolve(), decode: unsupported, info: unsupported,
       decodeAsync: () => Promise.reject(new Error('DMC decoder: WebAssembly is not available')), useWorkers() {} };
   }
+  // options.wasm: URL, bytes or WebAssembly.Module; default: the SIMD build
+  // where supported (options.simd === false: the MVP build).
+  const useSimd = !options.wasm && options.simd !== false && simdSupported;
+  const source = options.wasm || (useSimd ? SIMD_WASM : BASE_WASM);
   let module = null, core = null, readyPromise = null;
   let workers = [], nextId = 1, workerUrl = null;
   const requests = new Map();
 
   function load() {
     if (!readyPromise) {
-      readyPromise = compileFrom(options.wasm || DEFAULT_WASM).then(async (m) => {
+      readyPromise = compileFrom(source).then(async (m) => {
         module = m;
         let memory = null;
         const instance = await WebAssembly.instantiate(m, dmcImports(m, () => memory));
@@ -260,6 +268,8 @@ export function createDMCDecoder(options = {}) {
 
   const decoder = {
     supported: true,
+    /** 'simd', 'mvp' or 'custom' (options.wasm). */
+    variant: options.wasm ? 'custom' : useSimd ? 'simd' : 'mvp',
     get ready() { return load(); },
     /** Header fields of a stream: vertexCount, triangleCount, targetCount, basisSize, outputFloats, ... */
     info(stream) { return needCore().info(stream); },

@@ -11,7 +11,7 @@ import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
-import { DMCDecoder } from './dmc-decoder.js';
+import { DMCDecoder as defaultDecoder, createDMCDecoder } from './dmc-decoder.js';
 import { DMCMeshMorphCompression } from './DMCMeshMorphCompression.js';
 import { makeFrames, kgError } from './kg-error.js';
 
@@ -20,6 +20,8 @@ const params = new URLSearchParams(location.search);
 const $ = (id) => document.getElementById(id);
 const BACKGROUND = 0x303336;
 
+// ?simd=0: the WebAssembly 1.0 build even where SIMD is available.
+const DMCDecoder = params.get('simd') === '0' ? createDMCDecoder({ simd: false }) : defaultDecoder;
 const workerCount = params.has('workers') ? Number(params.get('workers')) : Math.max(1, Math.min(4, (navigator.hardwareConcurrency || 2) - 1));
 DMCDecoder.useWorkers(workerCount);
 
@@ -193,7 +195,7 @@ function summary() {
   return {
     name: d.name, fileBytes: d.bytes, loadMs: d.loadMs, decodeMs, outputBytes,
     streams: stats.length, streamBytes: stats.reduce((s, x) => s + x.streamBytes, 0),
-    worker: stats.length > 0 && stats.every((x) => x.worker), vertices: V, triangles: F, targets: T,
+    worker: stats.length > 0 && stats.every((x) => x.worker), wasm: DMCDecoder.variant, vertices: V, triangles: F, targets: T,
     frames: state.frameTimes.length, compressed: stats.length > 0,
     original: state.original ? { name: state.original.name, fileBytes: state.original.bytes } : null,
     kg: state.kg ? state.kg.kg : null, maxError: state.kg ? state.kg.maxError : null,
@@ -214,7 +216,7 @@ function showStats() {
   ];
   if (s.compressed) {
     rows.push(['dmc streams', s.streams + ', ' + fmtB(s.streamBytes)]);
-    rows.push(['decode time', s.decodeMs.toFixed(1) + ' ms (' + (s.worker ? 'worker' : 'main thread') + ')']);
+    rows.push(['decode time', s.decodeMs.toFixed(1) + ' ms (' + (s.worker ? 'worker' : 'main thread') + ', ' + s.wasm + ')']);
     rows.push(['decoded targets', fmtB(s.outputBytes) + ', ' + (s.outputBytes / 1e6 / (s.decodeMs / 1e3)).toFixed(0) + ' MB/s']);
   } else {
     rows.push(['dmc streams', 'none (not compressed with ' + EXT + ')']);

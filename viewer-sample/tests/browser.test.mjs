@@ -76,10 +76,11 @@ function thumbDiff(a, b) {
   return n;
 }
 
-async function openViewer(c, { workers = 1, original = true } = {}) {
+async function openViewer(c, { workers = 1, original = true, simd = true } = {}) {
   const page = await newPage(browser.context, (m) => { if (!/GPU stall|THREE\.Clock/.test(m)) console.log('#' + m); });
   const q = new URLSearchParams({ url: relative(ROOT, c.compressed), frame: '0', workers: String(workers) });
   if (original) q.set('original', servedOriginal(c));
+  if (!simd) q.set('simd', '0');
   await page.goto(server.url + 'index.html?' + q.toString());
   await page.waitForFunction(() => window.viewer && window.viewer.ready, null, { timeout: 60000 });
   const summary = await page.evaluate(() => window.viewer.ready);
@@ -112,6 +113,7 @@ for (const c of browserCases) {
       assert.equal(s.targets, Math.max(...prims.map((p) => p.frames - 1)));
       assert.ok(geoKeys.size > 0);
       assert.equal(s.worker, true, 'decoded in a worker');
+      assert.equal(s.wasm, 'simd', 'the SIMD build in chromium');
 
       // Bit identity with the native decoder.
       const hashes = await page.evaluate(() => window.viewer.hashes());
@@ -157,14 +159,15 @@ for (const c of browserCases) {
   });
 }
 
-test('browser: main-thread fallback (workers=0) decodes the same bits', { timeout: 120000 }, async () => {
-  const c = manifest.cases.find((x) => x.name === 'wave-sheet');
-  const { page, summary } = await openViewer(c, { workers: 0, original: false });
+test('browser: main-thread fallback (workers=0), WebAssembly 1.0 build: the same bits', { timeout: 120000 }, async () => {
+  const c = manifest.cases.find((x) => x.name === (manifest.cases.some((y) => y.name === 'horse-gallop') ? 'horse-gallop' : 'wave-sheet'));
+  const { page, summary } = await openViewer(c, { workers: 0, original: false, simd: false });
   try {
     assert.equal(summary.worker, false);
+    assert.equal(summary.wasm, 'mvp');
     const hashes = await page.evaluate(() => window.viewer.hashes());
-    assert.equal(hashes[0].position, nativeHashes(c)['0/0'].position);
-    console.log(`# wave-sheet on the main thread: ${summary.decodeMs.toFixed(1)} ms, SHA-256 equal`);
+    assert.equal(hashes[0].position, nativeHashes(c)[hashes[0].key].position);
+    console.log(`# ${c.name} on the main thread (mvp build): ${summary.decodeMs.toFixed(1)} ms, SHA-256 equal`);
   } finally {
     await page.close();
   }

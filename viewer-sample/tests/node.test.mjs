@@ -17,7 +17,6 @@ import { readGLB, bufferViewBytes, compressedPrimitives, primitiveTriangles, acc
 
 const HERE = dirname(fileURLToPath(import.meta.url));
 const WASM = resolve(HERE, '../build/dmc_decoder.wasm');
-const NAMED = resolve(HERE, '../build/dmc_decoder.names.wasm');
 const manifest = makeInputs({ quick: process.env.DMC_QUICK === '1', log: () => {} });
 for (const s of manifest.skipped) console.log('# skipped input ' + s);
 
@@ -65,27 +64,36 @@ function geometries(gltf) {
   return { geometries: out, objects };
 }
 
-test('WebAssembly module: size, imports, exports, no encoder code', () => {
-  assert.ok(existsSync(WASM), 'build/dmc_decoder.wasm missing: run build-wasm.sh');
-  const bytes = readFileSync(WASM);
-  const gz = gzipSync(bytes, { level: 9 }).length;
-  console.log(`# dmc_decoder.wasm: ${bytes.length} bytes, ${gz} gzipped`);
-  assert.ok(gz < 32 * 1024, 'gzipped size ' + gz + ' is over 32 KB');
-  const m = new WebAssembly.Module(bytes);
-  // Only imports dmc-decoder.js implements.
-  const imports = WebAssembly.Module.imports(m).map((i) => i.module + '.' + i.name);
-  const known = ['env.emscripten_notify_memory_growth', 'wasi_snapshot_preview1.clock_time_get', 'wasi_snapshot_preview1.proc_exit'];
-  assert.deepEqual(imports.filter((i) => !known.includes(i)), [], 'unexpected imports');
-  console.log('# imports: ' + imports.join(', '));
-  const exports = WebAssembly.Module.exports(m).map((e) => e.name);
-  for (const e of ['memory', 'malloc', 'free', 'dmcw_info', 'dmcw_decode', 'dmcw_error_detail', 'dmcw_result_string'])
-    assert.ok(exports.includes(e), 'missing export ' + e);
-  const names = functionNames(readFileSync(NAMED));
-  assert.ok(names.length > 20, 'name section not found');
-  const bad = names.filter((n) => /encode|encoder|RangeEncoder|write_header|seal_stream|put_u|tinygltf|draco|Eigen|pca|gate_|feature_fit|basis_coder|bit_cost|std::__2::vector|printf/i.test(n));
-  assert.deepEqual(bad, [], 'encoder or unexpected symbols in the module');
-  console.log('# ' + names.length + ' functions, none from the encoder, tinygltf, Draco or Eigen');
-});
+const VARIANTS = [['mvp', 'dmc_decoder'], ['simd', 'dmc_decoder.simd']];
+const DECODERS = [['simd', DMCDecoder.variant === 'simd' ? DMCDecoder : createDMCDecoder({ simd: true })], ['mvp', createDMCDecoder({ simd: false })]];
+
+for (const [variant, file] of VARIANTS) {
+  test(`WebAssembly module (${variant}): size, imports, exports, no encoder code`, () => {
+    const path = resolve(HERE, '../build/' + file + '.wasm');
+    assert.ok(existsSync(path), path + ' missing: run build-wasm.sh');
+    const bytes = readFileSync(path);
+    const gz = gzipSync(bytes, { level: 9 }).length;
+    const js = readFileSync(resolve(HERE, '../src/dmc-decoder.js'));
+    const jsGz = gzipSync(js, { level: 9 }).length;
+    console.log(`# ${file}.wasm: ${bytes.length} bytes, ${gz} gzipped; with src/dmc-decoder.js (${js.length} B, ${jsGz} gzipped): ` +
+      `${bytes.length + js.length} bytes, ${gz + jsGz} gzipped`);
+    assert.ok(gz + jsGz < 32 * 1024, 'gzipped size ' + (gz + jsGz) + ' is over 32 KB');
+    const m = new WebAssembly.Module(bytes);
+    // Only imports dmc-decoder.js implements.
+    const imports = WebAssembly.Module.imports(m).map((i) => i.module + '.' + i.name);
+    const known = ['env.emscripten_notify_memory_growth', 'wasi_snapshot_preview1.clock_time_get', 'wasi_snapshot_preview1.proc_exit'];
+    assert.deepEqual(imports.filter((i) => !known.includes(i)), [], 'unexpected imports');
+    console.log('# imports: ' + imports.join(', '));
+    const exports = WebAssembly.Module.exports(m).map((e) => e.name);
+    for (const e of ['memory', 'malloc', 'free', 'dmcw_info', 'dmcw_decode', 'dmcw_error_detail', 'dmcw_result_string'])
+      assert.ok(exports.includes(e), 'missing export ' + e);
+    const names = functionNames(readFileSync(resolve(HERE, '../build/' + file + '.names.wasm')));
+    assert.ok(names.length > 20, 'name section not found');
+    const bad = names.filter((n) => /encode|encoder|RangeEncoder|write_header|seal_stream|put_u|tinygltf|draco|Eigen|pca|gate_|feature_fit|basis_coder|bit_cost|std::__2::vector|printf/i.test(n));
+    assert.deepEqual(bad, [], 'encoder or unexpected symbols in the module');
+    console.log('# ' + names.length + ' functions, none from the encoder, tinygltf, Draco or Eigen');
+  });
+}
 
 // Function names from the "name" custom section (subsection 1).
 function functionNames(bytes) {
@@ -109,26 +117,28 @@ function functionNames(bytes) {
 
 for (const c of manifest.cases) {
   test(`${c.name}: WASM decode equals native decode bit for bit`, async () => {
-    await DMCDecoder.ready;
     const streams = streamsOf(c);
     assert.ok(streams.length > 0, 'no dmc streams in ' + c.compressed);
-    for (const s of streams) {
-      const where = `mesh ${s.mesh} primitive ${s.primitive} ${s.semantic}`;
-      const info = DMCDecoder.info(s.stream);
-      if (s.semantic === 'POSITION') {
-        const ni = c.info.primitives.find((p) => p.mesh === s.mesh && p.primitive === s.primitive);
-        assert.ok(ni, where + ': not in dmc info');
-        assert.equal(info.vertexCount, ni.vertices, where);
-        assert.equal(info.targetCount + 1, ni.frames, where);
-        assert.equal(info.basisSize, ni.basis_size, where);
-        assert.equal(s.stream.length, ni.stream_bytes, where);
+    for (const [variant, decoder] of DECODERS) {
+      await decoder.ready;
+      for (const s of streams) {
+        const where = `mesh ${s.mesh} primitive ${s.primitive} ${s.semantic}`;
+        const info = decoder.info(s.stream);
+        if (s.semantic === 'POSITION') {
+          const ni = c.info.primitives.find((p) => p.mesh === s.mesh && p.primitive === s.primitive);
+          assert.ok(ni, where + ': not in dmc info');
+          assert.equal(info.vertexCount, ni.vertices, where);
+          assert.equal(info.targetCount + 1, ni.frames, where);
+          assert.equal(info.basisSize, ni.basis_size, where);
+          assert.equal(s.stream.length, ni.stream_bytes, where);
+        }
+        const out = decoder.decode(s.stream, s.triangles, s.base);
+        assert.equal(out.length, info.outputFloats);
+        if (s.expected) assert.equal(sha256(out), sha256(s.expected), `${where} (${variant}): hash differs from the native decode`);
+        const again = await decoder.decodeAsync(s.stream, s.triangles, s.base);
+        assert.equal(sha256(again), sha256(out), where + ': decodeAsync differs');
+        console.log(`# ${c.name} ${where} (${variant}): V=${info.vertexCount} T=${info.targetCount} N=${info.basisSize} sha256 ${sha256(out).slice(0, 16)} = native`);
       }
-      const out = DMCDecoder.decode(s.stream, s.triangles, s.base);
-      assert.equal(out.length, info.outputFloats);
-      if (s.expected) assert.equal(sha256(out), sha256(s.expected), where + ': hash differs from the native decode');
-      const again = await DMCDecoder.decodeAsync(s.stream, s.triangles, s.base);
-      assert.equal(sha256(again), sha256(out), where + ': decodeAsync differs');
-      console.log(`# ${c.name} ${where}: V=${info.vertexCount} T=${info.targetCount} N=${info.basisSize} sha256 ${sha256(out).slice(0, 16)} = native`);
     }
   });
 

@@ -1,78 +1,13 @@
 // Minimal GLB reading for the Node tests and benchmarks (no three.js, no Draco).
 import { createHash } from 'node:crypto';
 import { readFileSync } from 'node:fs';
+import { parseGLB } from './glb-core.mjs';
 
-export const EXT = 'DMC_mesh_morph_compression';
+export * from './glb-core.mjs';
 
 export function readGLB(path) {
   const buf = readFileSync(path);
   return parseGLB(new Uint8Array(buf.buffer, buf.byteOffset, buf.byteLength));
-}
-
-export function parseGLB(bytes) {
-  const dv = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
-  if (dv.getUint32(0, true) !== 0x46546c67) throw new Error('not a GLB file');
-  let off = 12, json = null, bin = null;
-  while (off + 8 <= bytes.length) {
-    const len = dv.getUint32(off, true), type = dv.getUint32(off + 4, true);
-    const chunk = bytes.subarray(off + 8, off + 8 + len);
-    if (type === 0x4e4f534a) json = JSON.parse(new TextDecoder().decode(chunk));
-    else if (type === 0x004e4942) bin = chunk;
-    off += 8 + len;
-  }
-  return { json, bin, byteLength: bytes.length };
-}
-
-export function bufferViewBytes(gltf, index) {
-  const bv = gltf.json.bufferViews[index];
-  if (bv.buffer !== 0 || !gltf.bin) throw new Error('only GLB-embedded buffers are supported');
-  return gltf.bin.subarray(bv.byteOffset || 0, (bv.byteOffset || 0) + bv.byteLength);
-}
-
-const COMPONENTS = { SCALAR: 1, VEC2: 2, VEC3: 3, VEC4: 4, MAT4: 16 };
-const TYPES = { 5120: Int8Array, 5121: Uint8Array, 5122: Int16Array, 5123: Uint16Array, 5125: Uint32Array, 5126: Float32Array };
-
-// Accessor data as a fresh typed array of its component type (plain views only:
-// no sparse; strided views are gathered). null when the accessor has no data.
-export function accessorArray(gltf, index) {
-  const acc = gltf.json.accessors[index];
-  if (acc.bufferView === undefined) return null;
-  if (acc.sparse) throw new Error('sparse accessors are not supported here');
-  const Type = TYPES[acc.componentType];
-  const n = COMPONENTS[acc.type], count = acc.count;
-  const bv = gltf.json.bufferViews[acc.bufferView];
-  const bytes = bufferViewBytes(gltf, acc.bufferView);
-  const stride = bv.byteStride || n * Type.BYTES_PER_ELEMENT;
-  const out = new Type(count * n);
-  const dv = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
-  const base = acc.byteOffset || 0;
-  const get = {
-    5120: (o) => dv.getInt8(o), 5121: (o) => dv.getUint8(o), 5122: (o) => dv.getInt16(o, true),
-    5123: (o) => dv.getUint16(o, true), 5125: (o) => dv.getUint32(o, true), 5126: (o) => dv.getFloat32(o, true),
-  }[acc.componentType];
-  for (let i = 0; i < count; ++i)
-    for (let c = 0; c < n; ++c) out[i * n + c] = get(base + i * stride + c * Type.BYTES_PER_ELEMENT);
-  return out;
-}
-
-// The triangle list a loader sees: indices (or 0..count-1), strips and fans
-// unrolled as glTF defines them (the same rule as the dmc library).
-export function unrollTriangles(indices, mode) {
-  mode = mode === undefined ? 4 : mode;
-  if (mode < 4) return new Uint32Array(0);
-  if (mode === 4) return Uint32Array.from(indices);
-  const n = Math.max(0, indices.length - 2), out = new Uint32Array(n * 3);
-  for (let i = 0; i < n; ++i) {
-    if (mode === 5) out.set([indices[i], indices[i + 1 + (i % 2)], indices[i + 2 - (i % 2)]], 3 * i);
-    else out.set([indices[i + 1], indices[i + 2], indices[0]], 3 * i);
-  }
-  return out;
-}
-
-export function primitiveTriangles(gltf, prim) {
-  const count = gltf.json.accessors[prim.attributes.POSITION].count;
-  const idx = prim.indices !== undefined ? accessorArray(gltf, prim.indices) : Uint32Array.from({ length: count }, (_, i) => i);
-  return unrollTriangles(idx, prim.mode);
 }
 
 export function sha256(...arrays) {
@@ -81,22 +16,3 @@ export function sha256(...arrays) {
   return h.digest('hex');
 }
 
-// Every primitive with the extension: [{ mesh, primitive, prim, ext }].
-export function compressedPrimitives(gltf) {
-  const out = [];
-  (gltf.json.meshes || []).forEach((m, mi) => m.primitives.forEach((p, pi) => {
-    const ext = p.extensions && p.extensions[EXT];
-    if (ext) out.push({ mesh: mi, primitive: pi, prim: p, ext });
-  }));
-  return out;
-}
-
-// The float32 target data of one semantic of a primitive, target-major (as
-// the dmc decoder writes it), from a file whose targets carry data.
-export function targetData(gltf, prim, semantic = 'POSITION') {
-  const parts = prim.targets.map((t) => accessorArray(gltf, t[semantic]));
-  const out = new Float32Array(parts.reduce((s, p) => s + p.length, 0));
-  let o = 0;
-  for (const p of parts) { out.set(p, o); o += p.length; }
-  return out;
-}
