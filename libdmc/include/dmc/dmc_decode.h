@@ -103,6 +103,16 @@ typedef struct dmc_info {
 dmc_result dmc_read_info(const void* data, size_t size, const dmc_limits* limits,
                          dmc_info* info, const char** detail);
 
+/* Wall-clock time of each decoding stage, in nanoseconds (see dmc_decode). */
+typedef struct dmc_decode_timing {
+  uint64_t header_ns;          /* header, CRC and checks */
+  uint64_t basis_ns;           /* average and basis sections */
+  uint64_t traversal_ns;       /* adjacency, traversal and flags */
+  uint64_t entropy_ns;         /* residual entropy decoding */
+  uint64_t prediction_ns;      /* feature prediction */
+  uint64_t reconstruction_ns;  /* targets = average + features x basis */
+} dmc_decode_timing;
+
 typedef struct dmc_decode_params {
   /* Triangle list the stream was encoded against (3 indices per triangle),
    * in the order the caller's mesh has them. Required. */
@@ -123,6 +133,8 @@ typedef struct dmc_decode_params {
   const dmc_limits* limits; /* NULL for defaults */
   /* Output: static string naming the failed check, or NULL on success. */
   const char* error_detail;
+  /* Optional output: time per stage; NULL to skip the clock reads. */
+  dmc_decode_timing* timing;
 } dmc_decode_params;
 
 /**

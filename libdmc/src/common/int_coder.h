@@ -52,6 +52,9 @@ inline void encode_int(Coder& enc, IntModel& m, int32_t value) {
 }
 
 // Never fails: any bit pattern decodes to some value below 2^(kMaxExpBits+1).
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
 inline int32_t decode_signed(RangeDecoder& dec, IntModel& m, BitModel& sign) {
   if (!dec.decode(m.nonzero)) return 0;
   int negative = dec.decode(sign);
@@ -97,7 +100,7 @@ inline uint32_t magnitude(int32_t v) { return v < 0 ? uint32_t(-int64_t(v)) : ui
 // kMagnitudeBuckets half-octave buckets, so one set of adaptive models
 // serves signals of every scale and learns from all of them at once.
 constexpr int kMagnitudeBuckets = 24;
-inline int magnitude_bucket(uint64_t expected16) {
+constexpr int magnitude_bucket_reference(uint64_t expected16) {
   int b = 0;
   while (expected16 >= 2 && b < kMagnitudeBuckets - 2) {
     expected16 = (expected16 * 181) >> 8;
@@ -106,10 +109,25 @@ inline int magnitude_bucket(uint64_t expected16) {
   return b;
 }
 
+// The same by table: the bucket reaches its cap below kBucketTableSize.
+constexpr uint32_t kBucketTableSize = 8192;
+struct BucketTable {
+  uint8_t b[kBucketTableSize];
+  constexpr BucketTable() : b() {
+    for (uint32_t x = 0; x < kBucketTableSize; ++x) b[x] = uint8_t(magnitude_bucket_reference(x));
+  }
+};
+constexpr BucketTable kBucketTable;
+static_assert(magnitude_bucket_reference(kBucketTableSize - 1) == kMagnitudeBuckets - 2,
+              "the bucket table must reach the cap");
+inline int magnitude_bucket(uint64_t expected16) {
+  return expected16 < kBucketTableSize ? kBucketTable.b[expected16] : kMagnitudeBuckets - 2;
+}
+
 // Running mean of |x| in 1/16 units: m += (16 |x| - m) / 16, floored, >= 1.
 inline uint32_t update_mean(uint32_t mean, int32_t x) {
   int64_t d = int64_t(magnitude(x)) * 16 - int64_t(mean);
-  int64_t m = int64_t(mean) + (d >= 0 ? d / 16 : -((-d + 15) / 16));
+  int64_t m = int64_t(mean) + (d >> 4);  // floor(d / 16): arithmetic shift
   return m < 1 ? 1u : uint32_t(m);
 }
 

@@ -35,7 +35,9 @@ inline int64_t gate_prediction(const int32_t* c1, const int32_t* c2, const int32
                                GateWeights w) {
   if (w.a == kWeightOne && w.b == kWeightOne) return int64_t(c1[j]) + c2[j] - c3[j];
   int64_t d = int64_t(w.a) * (int64_t(c1[j]) - c3[j]) + int64_t(w.b) * (int64_t(c2[j]) - c3[j]);
-  return int64_t(c3[j]) + floor_div(d + kWeightOne / 2, kWeightOne);
+  // floor((d + 32) / 64): an arithmetic shift (as GCC, Clang and MSVC
+  // shift signed values, and C++20 requires).
+  return int64_t(c3[j]) + ((d + kWeightOne / 2) >> 6);
 }
 
 // Geometry-guided weights: x4 - x3 written in the plane of the processed

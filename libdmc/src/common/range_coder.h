@@ -108,21 +108,20 @@ class RangeDecoder {
 
   int decode(BitModel& m) {
     uint32_t bound = (range_ >> kProbBits) * m.p0();
-    int bit;
-    if (code_ < bound) {
-      range_ = bound;
-      bit = 0;
-    } else {
-      code_ -= bound;
-      range_ -= bound;
-      bit = 1;
-    }
-    m.update(bit);
+    uint32_t bit = code_ >= bound ? 1u : 0u;
+    // Selects rather than branches: these decisions are the least
+    // predictable branches of the decoder.
+    code_ -= bound & (0u - bit);
+    range_ = bit ? range_ - bound : bound;
+    uint16_t f0 = uint16_t(m.fast + ((kProbOne - m.fast) >> 4)), f1 = uint16_t(m.fast - (m.fast >> 4));
+    uint16_t s0 = uint16_t(m.slow + ((kProbOne - m.slow) >> 7)), s1 = uint16_t(m.slow - (m.slow >> 7));
+    m.fast = bit ? f1 : f0;
+    m.slow = bit ? s1 : s0;
     while (range_ < kTopValue) {
       range_ <<= 8;
       code_ = (code_ << 8) | next_byte();
     }
-    return bit;
+    return int(bit);
   }
 
   uint32_t decode_direct(int bits) {

@@ -74,4 +74,41 @@ class ResidualContexts {
   uint64_t previous_scaled_ = 0;
 };
 
+#if defined(__GNUC__)
+#define DMC_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define DMC_ALWAYS_INLINE inline
+#endif
+
+// One component of the decoder's version of the loop the encoder writes
+// with ResidualContexts: the same context, from the same state.
+DMC_ALWAYS_INLINE void decode_component(RangeDecoder& dec, IntModel* mags, BitModel* signs, uint32_t* mean,
+                                        uint64_t& scaled, int32_t r1, int32_t r2, int32_t r3, int32_t* out,
+                                        uint32_t next_offset) {
+  uint64_t nb = uint64_t(magnitude(r1)) + magnitude(r2) + magnitude(r3);
+  uint64_t expected = (uint64_t(mean[0]) + 2 * (nb * 16 / 3) + scaled) / 4;
+  int64_t s = int64_t(r1) + r2 - r3;
+  int32_t r = decode_signed(dec, mags[magnitude_bucket(expected)], signs[s > 0 ? 1 : (s < 0 ? 2 : 0)]);
+  *out = r;
+  scaled = uint64_t(magnitude(r)) * 16 * mean[next_offset] / mean[0];
+  if (scaled > (uint64_t(1) << 40)) scaled = uint64_t(1) << 40;
+  mean[0] = update_mean(mean[0], r);
+}
+
+// All N components of a gate-predicted vertex; the component groups are
+// walked as three plain loops.
+inline void decode_gate_residuals(RangeDecoder& dec, ResidualModels& m, uint32_t* mean, const int32_t* r1,
+                                  const int32_t* r2, const int32_t* r3, int32_t* res, uint32_t n) {
+  if (n == 0) return;
+  uint64_t scaled = 0;
+  const uint32_t last = n - 1, e0 = n < 4 ? n : 4, e1 = n < 16 ? n : 16;
+  uint32_t j = 0;
+  for (; j < e0; ++j)
+    decode_component(dec, m.magnitude[0], m.sign[0], mean + j, scaled, r1[j], r2[j], r3[j], res + j, j < last);
+  for (; j < e1; ++j)
+    decode_component(dec, m.magnitude[1], m.sign[1], mean + j, scaled, r1[j], r2[j], r3[j], res + j, j < last);
+  for (; j < n; ++j)
+    decode_component(dec, m.magnitude[2], m.sign[2], mean + j, scaled, r1[j], r2[j], r3[j], res + j, j < last);
+}
+
 }  // namespace dmc

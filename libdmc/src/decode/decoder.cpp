@@ -1,5 +1,6 @@
 // dmc_decode: header, average, basis, traversal with residuals, then the
 // reconstruction. All memory comes from one arena sized from the header.
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -22,12 +23,16 @@
 namespace dmc {
 namespace {
 
+struct Event;
+
 struct Scratch {
   AdjacencyStorage adjacency;
   TraversalStorage traversal;
   int32_t* features;       // V x N
   int32_t* residuals;      // V x N, gate residuals (0 for gate-less vertices)
-  float* features_f;       // V x N
+  float* features_t;       // N x V, features as floats, transposed for the kernel
+  struct Event* events;    // V, in traversal order
+  uint32_t* order;         // V: when each vertex is reached
   int32_t* average_int;    // 3T
   float* average;          // 3T
   int32_t* basis_int;      // 3T (one component at a time)
@@ -50,7 +55,9 @@ Scratch reserve(Arena& a, const StreamHeader& h) {
   s.traversal = reserve_traversal(a, N ? h.vertex_count : 0, N ? h.triangle_count : 0);
   s.features = a.alloc<int32_t>(V * N);
   s.residuals = a.alloc<int32_t>(V * N);
-  s.features_f = a.alloc<float>(V * N);
+  s.features_t = a.alloc<float>(V * N);
+  s.events = a.alloc<Event>(N ? V : 0);
+  s.order = a.alloc<uint32_t>(N ? V : 0);
   s.average_int = a.alloc<int32_t>(T3);
   s.average = a.alloc<float>(T3);
   s.basis_int = a.alloc<int32_t>(T3);
@@ -124,45 +131,28 @@ bool decode_basis(const uint8_t* p, uint32_t size, uint32_t T3, uint32_t N, Scra
   return true;
 }
 
-// Decodes flags and residuals as the shared traversal meets them.
-class FeatureDecoder {
+// One vertex as the traversal reaches it: a gate prediction from v1, v2, v3
+// with weights, or a gate-less vertex predicted from n known vertices.
+struct Event {
+  uint32_t v, a, b, c;
+  int16_t wa, wb;
+  uint8_t gate, n;
+};
+
+// Stage A: the traversal with its flags. It depends on the connectivity and
+// the flags only, never on feature values, so it runs first and records the
+// order in which vertices are reached.
+class TraversalRecorder {
  public:
-  FeatureDecoder(const StreamHeader& h, Scratch& s, const float* base, RangeDecoder* flags,
-                 RangeDecoder* residuals)
-      : N_(h.basis_size),
-        V_(h.vertex_count),
-        s0_(h.strategy == kS0),
-        geometric_(h.predictor == kPredGeometric),
-        ref_bits_(reference_bits(h.vertex_count)),
-        s_(s),
-        base_(base),
-        contexts_(*s.residual_models, s.means, h.basis_size),
-        flags_(flags),
-        res_(residuals) {
-    reset_models(s.seed_models, N_);
-    reset_models(s.residual_models, 1);
-    for (uint32_t j = 0; j < N_; ++j) s.means[j] = 16;
+  TraversalRecorder(const StreamHeader& h, Scratch& s, const float* base, RangeDecoder* flags)
+      : s0_(h.strategy == kS0), geometric_(h.predictor == kPredGeometric), s_(s), base_(base), flags_(flags) {
     for (BitModel& m : flag_models_) m = BitModel();
     std::memset(s.offers, 0, h.vertex_count);
   }
 
   void seed(uint32_t v, const uint32_t* known, int n) {
-    const int32_t* rows[2] = {n > 0 ? row(known[0]) : nullptr, n > 1 ? row(known[1]) : nullptr};
-    if (n == 0 && res_->decode(s_.residual_models->reference)) {
-      uint32_t ref = res_->decode_direct(ref_bits_);
-      if (ref >= V_ || !s_.traversal.known[ref]) {
-        bad_value_ = true;
-        return;
-      }
-      rows[0] = row(ref);
-      n = 1;
-    }
-    int32_t* out = row(v);
-    int32_t* res = residual_row(v);
-    for (uint32_t j = 0; j < N_; ++j) {
-      store(out, j, seed_prediction(rows, n, j) + decode_int(*res_, s_.seed_models[j]));
-      res[j] = 0;
-    }
+    push(Event{v, n > 0 ? known[0] : 0, n > 1 ? known[1] : 0, 0, int16_t(kWeightOne), int16_t(kWeightOne), 0,
+               uint8_t(n)});
   }
 
   bool flag(const Gate& g) {
@@ -174,51 +164,110 @@ class FeatureDecoder {
   }
 
   void predict(const Gate& g) {
-    const int32_t* a = row(g.v1);
-    const int32_t* b = row(g.v2);
-    const int32_t* c = row(g.v3);
-    int32_t* out = row(g.v4);
     GateWeights w;
     if (geometric_)
       w = geometric_weights(base_ + 3 * size_t(g.v1), base_ + 3 * size_t(g.v2), base_ + 3 * size_t(g.v3),
                             base_ + 3 * size_t(g.v4));
-    const int32_t* r1 = residual_row(g.v1);
-    const int32_t* r2 = residual_row(g.v2);
-    const int32_t* r3 = residual_row(g.v3);
-    int32_t* res = residual_row(g.v4);
-    contexts_.begin();
-    for (uint32_t j = 0; j < N_; ++j) {
-      int32_t r = decode_signed(*res_, contexts_.model(j, r1[j], r2[j], r3[j]),
-                                contexts_.sign(j, r1[j], r2[j], r3[j]));
-      store(out, j, gate_prediction(a, b, c, j, w) + r);
-      res[j] = r;
-      contexts_.absorb(j, r);
-    }
+    push(Event{g.v4, g.v1, g.v2, g.v3, int16_t(w.a), int16_t(w.b), 1, 3});
   }
 
-  bool failed() const { return bad_value_; }
+  bool failed() const { return false; }
+  uint32_t count() const { return count_; }
 
  private:
-  int32_t* row(uint32_t v) { return s_.features + size_t(v) * N_; }
-  int32_t* residual_row(uint32_t v) { return s_.residuals + size_t(v) * N_; }
-  void store(int32_t* out, uint32_t j, int64_t value) {
-    if (value > kMaxCodedMagnitude || value < -kMaxCodedMagnitude) {
-      bad_value_ = true;
-      value = 0;
-    }
-    out[j] = int32_t(value);
+  void push(const Event& e) {
+    s_.order[e.v] = count_;
+    s_.events[count_++] = e;
   }
 
-  uint32_t N_, V_;
   bool s0_, geometric_;
-  int ref_bits_;
   Scratch& s_;
   const float* base_;
-  ResidualContexts contexts_;
   RangeDecoder* flags_;
-  RangeDecoder* res_;
   BitModel flag_models_[3];
-  bool bad_value_ = false;
+  uint32_t count_ = 0;
+};
+
+// Stage B: every residual, in traversal order, into s.residuals (gates) or,
+// for gate-less vertices, into s.features until stage C adds the prediction.
+bool decode_residuals(const StreamHeader& h, Scratch& s, uint32_t events, RangeDecoder& dec, Error& err) {
+  const uint32_t N = h.basis_size, V = h.vertex_count;
+  const int ref_bits = reference_bits(V);
+  reset_models(s.seed_models, N);
+  reset_models(s.residual_models, 1);
+  for (uint32_t j = 0; j < N; ++j) s.means[j] = 16;
+  for (uint32_t i = 0; i < events; ++i) {
+    Event& e = s.events[i];
+    int32_t* res = s.residuals + size_t(e.v) * N;
+    if (!e.gate) {
+      if (e.n == 0 && dec.decode(s.residual_models->reference)) {
+        uint32_t ref = dec.decode_direct(ref_bits);
+        if (ref >= V || s.order[ref] >= i) return err.set(DMC_ERR_CORRUPT, "reference vertex not yet decoded");
+        e.a = ref;
+        e.n = 1;
+      }
+      int32_t* out = s.features + size_t(e.v) * N;
+      for (uint32_t j = 0; j < N; ++j) {
+        out[j] = decode_int(dec, s.seed_models[j]);
+        res[j] = 0;
+      }
+      continue;
+    }
+    decode_gate_residuals(dec, *s.residual_models, s.means, s.residuals + size_t(e.a) * N,
+                          s.residuals + size_t(e.b) * N, s.residuals + size_t(e.c) * N, res, N);
+  }
+  return true;
+}
+
+// Stage C: feature vectors from predictions and residuals.
+bool predict_features(const StreamHeader& h, Scratch& s, uint32_t events, Error& err) {
+  const uint32_t N = h.basis_size;
+  bool bad = false;
+  for (uint32_t i = 0; i < events; ++i) {
+    const Event& e = s.events[i];
+    int32_t* out = s.features + size_t(e.v) * N;
+    if (!e.gate) {
+      const int32_t* rows[2] = {s.features + size_t(e.a) * N, s.features + size_t(e.b) * N};
+      for (uint32_t j = 0; j < N; ++j) {
+        int64_t value = seed_prediction(rows, e.n, j) + out[j];
+        bad |= value > kMaxCodedMagnitude || value < -kMaxCodedMagnitude;
+        out[j] = int32_t(value);
+      }
+      continue;
+    }
+    const int32_t* c1 = s.features + size_t(e.a) * N;
+    const int32_t* c2 = s.features + size_t(e.b) * N;
+    const int32_t* c3 = s.features + size_t(e.c) * N;
+    const int32_t* res = s.residuals + size_t(e.v) * N;
+    GateWeights w;
+    w.a = e.wa;
+    w.b = e.wb;
+    for (uint32_t j = 0; j < N; ++j) {
+      int64_t value = gate_prediction(c1, c2, c3, j, w) + res[j];
+      bad |= value > kMaxCodedMagnitude || value < -kMaxCodedMagnitude;
+      out[j] = int32_t(value);
+    }
+  }
+  if (bad) return err.set(DMC_ERR_CORRUPT, "feature value out of range");
+  return true;
+}
+
+// Stage times for dmc_decode_timing; silent when no timing is wanted.
+class Clock {
+ public:
+  explicit Clock(bool on) : on_(on) {
+    if (on_) t_ = std::chrono::steady_clock::now();
+  }
+  void lap(uint64_t* ns) {
+    if (!on_) return;
+    auto now = std::chrono::steady_clock::now();
+    *ns = uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(now - t_).count());
+    t_ = now;
+  }
+
+ private:
+  bool on_;
+  std::chrono::steady_clock::time_point t_;
 };
 
 dmc_result finish(dmc_decode_params* p, const Error& e) {
@@ -236,9 +285,12 @@ dmc_result decode_with_scratch(const uint8_t* data, const StreamHeader& h, Scrat
     sec[i] = cursor;
     cursor += h.section_size[i];
   }
+  dmc_decode_timing timing = {};
+  Clock clock(p->timing != nullptr);
   if (!decode_average(sec[kAverage], h.section_size[kAverage], T3, s, err)) return finish(p, err);
+  if (N > 0 && !decode_basis(sec[kBasis], h.section_size[kBasis], T3, N, s, err)) return finish(p, err);
+  clock.lap(&timing.basis_ns);
   if (N > 0) {
-    if (!decode_basis(sec[kBasis], h.section_size[kBasis], T3, N, s, err)) return finish(p, err);
     Adjacency adj;
     if (!build_adjacency(p->indices, h.triangle_count, V, s.adjacency, &adj)) {
       err.set(DMC_ERR_INVALID_ARGUMENT, "triangle index out of range");
@@ -246,18 +298,28 @@ dmc_result decode_with_scratch(const uint8_t* data, const StreamHeader& h, Scrat
     }
     RangeDecoder flags, residuals(sec[kResiduals], h.section_size[kResiduals]);
     if (h.strategy != kS0) flags.init(sec[kFlags], h.section_size[kFlags]);
-    FeatureDecoder fd(h, s, p->base_positions, &flags, &residuals);
-    Traversal<FeatureDecoder> walk(adj, s.traversal);
-    walk.run(fd);
-    if (fd.failed()) err.set(DMC_ERR_CORRUPT, "feature value out of range");
-    else if (h.strategy != kS0 && !flags.exhausted_exactly())
+    TraversalRecorder recorder(h, s, p->base_positions, &flags);
+    Traversal<TraversalRecorder> walk(adj, s.traversal);
+    walk.run(recorder);
+    if (h.strategy != kS0 && !flags.exhausted_exactly()) {
       err.set(DMC_ERR_CORRUPT, "flag section length does not match its data");
-    else if (!residuals.exhausted_exactly())
+      return finish(p, err);
+    }
+    clock.lap(&timing.traversal_ns);
+    if (!decode_residuals(h, s, recorder.count(), residuals, err)) return finish(p, err);
+    if (!residuals.exhausted_exactly()) {
       err.set(DMC_ERR_CORRUPT, "residual section length does not match its data");
-    if (err.code != DMC_OK) return finish(p, err);
-    for (uint64_t i = 0; i < uint64_t(V) * N; ++i) s.features_f[i] = float(s.features[i]);
+      return finish(p, err);
+    }
+    clock.lap(&timing.entropy_ns);
+    if (!predict_features(h, s, recorder.count(), err)) return finish(p, err);
+    for (uint32_t v = 0; v < V; ++v)
+      for (uint32_t j = 0; j < N; ++j) s.features_t[size_t(j) * V + v] = float(s.features[size_t(v) * N + j]);
+    clock.lap(&timing.prediction_ns);
   }
-  reconstruct_targets(V, h.target_count, N, s.features_f, s.basis, s.average, p->targets);
+  reconstruct_targets(V, h.target_count, N, s.features_t, s.basis, s.average, p->targets);
+  clock.lap(&timing.reconstruction_ns);
+  if (p->timing) *p->timing = timing;
   return finish(p, err);
 }
 
