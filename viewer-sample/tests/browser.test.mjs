@@ -98,12 +98,13 @@ for (const c of browserCases) {
     const { page, summary } = await openViewer(c);
     try {
       const s = summary;
-      const prims = c.info.primitives;
+      const streams = c.info.primitives;  // one entry per stream (POSITION, then NORMAL/TANGENT)
+      const prims = streams.filter((p, i) => streams.findIndex((q) => q.mesh === p.mesh && q.primitive === p.primitive) === i);
       console.log(`# ${c.name}: ${s.fileBytes} B, V=${s.vertices} F=${s.triangles} T=${s.targets}, decode ${s.decodeMs.toFixed(1)} ms ` +
         `(${s.worker ? 'worker' : 'main thread'}), load ${s.loadMs.toFixed(1)} ms, KG ${s.kg === null ? 'n/a' : s.kg.toFixed(4) + ' %'}`);
       assert.equal(s.compressed, true);
       // One decode per distinct geometry (the reuse files list one primitive twice).
-      assert.equal(s.streams, c.reuse ? 1 : prims.length);
+      assert.equal(s.streams, c.reuse ? 1 : streams.length);
       // Distinct geometries (reuse: one geometry for both primitives).
       const geoKeys = new Set(prims.map((p) => p.mesh + '/' + p.primitive));
       if (!c.reuse) {
@@ -124,7 +125,8 @@ for (const c of browserCases) {
         if (native[h.key].normal) assert.equal(h.normal, native[h.key].normal, h.key + ' NORMAL targets differ');
       }
       for (const key of Object.keys(native)) assert.ok(hashes.some((h) => h.key === key), key + ' not in the page');
-      console.log(`# ${c.name}: ${hashes.length} primitive(s), SHA-256 equal to dmc decode (${hashes[0].position.slice(0, 16)}...)`);
+      console.log(`# ${c.name}: ${hashes.length} primitive(s), SHA-256 of ${hashes.some((h) => h.normal) ? 'POSITION and NORMAL' : 'POSITION'} ` +
+        `targets equal to dmc decode (${hashes[0].position.slice(0, 16)}...)`);
 
       // KG error of the page against dmc compare.
       const cmp = JSON.parse(execFileSync(manifest.dmc, ['compare', c.original, c.compressed, '--json'], { encoding: 'utf8' }));
@@ -168,6 +170,27 @@ test('browser: main-thread fallback (workers=0), WebAssembly 1.0 build: the same
     const hashes = await page.evaluate(() => window.viewer.hashes());
     assert.equal(hashes[0].position, nativeHashes(c)[hashes[0].key].position);
     console.log(`# ${c.name} on the main thread (mvp build): ${summary.decodeMs.toFixed(1)} ms, SHA-256 equal`);
+  } finally {
+    await page.close();
+  }
+});
+
+test('browser: drag and drop of two files (compressed + original)', { timeout: 120000 }, async () => {
+  const c = manifest.cases.find((x) => x.name === 'flamingo') || manifest.cases.find((x) => x.name === 'wave-sheet');
+  const page = await newPage(browser.context, () => {});
+  try {
+    await page.goto(server.url + 'index.html');
+    const dt = await page.evaluateHandle(async ([a, b]) => {
+      const dt = new DataTransfer();
+      for (const u of [b, a]) dt.items.add(new File([await (await fetch(u)).blob()], u.split('/').pop()));
+      return dt;
+    }, [relative(ROOT, c.compressed), servedOriginal(c)]);
+    await page.dispatchEvent('#stage', 'drop', { dataTransfer: dt });
+    await page.waitForFunction(() => window.viewer.ready, null, { timeout: 60000 });
+    const s = await page.evaluate(() => window.viewer.ready);
+    assert.equal(s.name, basename(c.compressed));
+    assert.ok(s.original && s.kg !== null, 'the original was recognised and compared');
+    console.log(`# dropped ${s.name} + ${s.original.name}: KG ${s.kg.toFixed(4)} %`);
   } finally {
     await page.close();
   }
