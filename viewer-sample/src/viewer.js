@@ -199,6 +199,7 @@ function summary() {
     frames: state.frameTimes.length, compressed: stats.length > 0,
     original: state.original ? { name: state.original.name, fileBytes: state.original.bytes } : null,
     kg: state.kg ? state.kg.kg : null, maxError: state.kg ? state.kg.maxError : null,
+    kgMs: state.kg ? state.kg.ms : null, kgInWorker: state.kg ? state.kg.inWorker : null,
   };
 }
 
@@ -225,7 +226,7 @@ function showStats() {
   if (s.original) {
     rows.push(['original', s.original.name + ', ' + fmtB(s.original.fileBytes)]);
     rows.push(['ratio', (s.original.fileBytes / s.fileBytes).toFixed(1) + 'x']);
-    rows.push(['KG error', s.kg === null ? (state.kgError ? 'n/a: ' + state.kgError : 'computing...') : s.kg.toFixed(4) + ' %']);
+    rows.push(['KG error', s.kg === null ? (state.kgError ? 'n/a: ' + state.kgError : 'computing...') : s.kg.toFixed(4) + ' % (' + s.kgMs.toFixed(0) + ' ms)']);
     if (s.maxError !== null) rows.push(['max error', s.maxError.toPrecision(4)]);
   }
   $('stats').innerHTML = rows.map(([k, v]) => '<tr><td>' + k + '</td><td>' + String(v).replace(/</g, '&lt;') + '</td></tr>').join('');
@@ -326,6 +327,26 @@ function buildErrorMaps(pairs, result) {
   });
 }
 
+// The matching takes seconds for long animations: a module worker keeps the
+// page responsive (the main thread computes it when workers cannot start).
+function kgInWorker(frames) {
+  return new Promise((resolve, reject) => {
+    let worker;
+    try {
+      worker = new Worker(new URL('./kg-worker.js', import.meta.url), { type: 'module' });
+    } catch (e) {
+      reject(e);
+      return;
+    }
+    worker.onmessage = (e) => {
+      worker.terminate();
+      if (e.data.error) reject(new Error(e.data.error)); else resolve(e.data.result);
+    };
+    worker.onerror = (e) => { e.preventDefault(); worker.terminate(); reject(new Error('KG worker failed')); };
+    worker.postMessage({ pairs: frames });
+  });
+}
+
 async function computeKG() {
   const d = morphPrimitives(state.decoded), o = morphPrimitives(state.original);
   const pairs = [];
@@ -337,8 +358,10 @@ async function computeKG() {
   if (!pairs.length) throw new Error('no morph primitives to compare');
   const frames = pairs.map((p) => [framesOf(p.originalObject), framesOf(p.decodedObject)]);
   const t0 = performance.now();
-  const result = kgError(frames);
+  let inWorker = true;
+  const result = await kgInWorker(frames).catch(() => { inWorker = false; return kgError(frames); });
   result.ms = performance.now() - t0;
+  result.inWorker = inWorker;
   state.kg = result;
   buildErrorMaps(pairs, result);
   return result;

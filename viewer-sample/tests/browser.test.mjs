@@ -131,9 +131,10 @@ for (const c of browserCases) {
       // KG error of the page against dmc compare.
       const cmp = JSON.parse(execFileSync(manifest.dmc, ['compare', c.original, c.compressed, '--json'], { encoding: 'utf8' }));
       assert.ok(s.kg !== null, 'KG error not computed');
+      assert.equal(s.kgInWorker, true, 'KG error computed in a worker');
       assert.ok(Math.abs(s.kg - cmp.kg_error_pct) <= 1e-3 * Math.max(cmp.kg_error_pct, 1e-3) + 1e-6,
         `KG ${s.kg} in the page, ${cmp.kg_error_pct} from dmc compare`);
-      console.log(`# ${c.name}: KG ${s.kg.toFixed(5)} % (dmc compare ${cmp.kg_error_pct.toFixed(5)} %)`);
+      console.log(`# ${c.name}: KG ${s.kg.toFixed(5)} % (dmc compare ${cmp.kg_error_pct.toFixed(5)} %), ${s.kgMs.toFixed(0)} ms in a worker`);
 
       // Rendering: frame 0, a later frame.
       // The frame whose target moves the most (frame k shows target k-1
