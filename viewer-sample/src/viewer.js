@@ -203,6 +203,8 @@ function summary() {
   };
 }
 
+const d0 = () => state.decoded;
+
 function showStats() {
   const s = summary();
   if (!s) return;
@@ -219,6 +221,8 @@ function showStats() {
     rows.push(['dmc streams', s.streams + ', ' + fmtB(s.streamBytes)]);
     rows.push(['decode time', s.decodeMs.toFixed(1) + ' ms (' + (s.worker ? 'worker' : 'main thread') + ', ' + s.wasm + ')']);
     rows.push(['decoded targets', fmtB(s.outputBytes) + ', ' + (s.outputBytes / 1e6 / (s.decodeMs / 1e3)).toFixed(0) + ' MB/s']);
+  } else if ((d0().gltf.parser.json.extensionsUsed || []).includes(EXT)) {
+    rows.push(['dmc streams', 'not decoded: the file carries fallback float targets']);
   } else {
     rows.push(['dmc streams', 'none (not compressed with ' + EXT + ')']);
   }

@@ -176,6 +176,19 @@ test('browser: main-thread fallback (workers=0), WebAssembly 1.0 build: the same
   }
 });
 
+test('browser: a fallback file plays its float targets without decoding', { timeout: 120000 }, async () => {
+  const c = manifest.cases.find((x) => x.name === 'wave-sheet-fallback');
+  const { page, summary } = await openViewer(c, { original: false });
+  try {
+    assert.equal(summary.compressed, false);
+    const hashes = await page.evaluate(() => window.viewer.hashes());
+    assert.equal(hashes[0].position, nativeHashes(c)[hashes[0].key].position);
+    console.log(`# ${c.name}: ${summary.targets} float targets from the file, equal to the stream's decode`);
+  } finally {
+    await page.close();
+  }
+});
+
 test('browser: drag and drop of two files (compressed + original)', { timeout: 120000 }, async () => {
   const c = manifest.cases.find((x) => x.name === 'flamingo') || manifest.cases.find((x) => x.name === 'wave-sheet');
   const page = await newPage(browser.context, () => {});
