@@ -64,11 +64,17 @@ export async function runBench({ dmc, meshopt, dmcInputs, meshoptInputs, runs = 
   const moBytesIn = meshoptInputs.jobs.reduce((s, j) => s + j.source.length, 0);
   const moBytesOut = meshoptInputs.jobs.reduce((s, j) => s + j.count * j.stride, 0);
   const t = { dmc: [], meshopt: [] };
+  const stageRuns = [];
   let check = 0;
   for (let r = 0; r <= runs; ++r) {
+    const stages = {};
     let t0 = now();
-    for (const j of dmcInputs) check += dmc.decode(j.stream, j.triangles, j.base)[0];
+    for (const j of dmcInputs) {
+      check += dmc.decode(j.stream, j.triangles, j.base)[0];
+      for (const [k, v] of Object.entries(dmc.lastStages || {})) stages[k] = (stages[k] || 0) + v;
+    }
     t.dmc.push(now() - t0);
+    stageRuns.push(stages);
     t0 = now();
     for (const j of meshoptInputs.jobs) {
       const out = new Uint8Array(j.count * j.stride);
@@ -83,7 +89,10 @@ export async function runBench({ dmc, meshopt, dmcInputs, meshoptInputs, runs = 
   };
   return {
     runs,
-    dmc: res(t.dmc, dmcFloats * 4, { streams: dmcInputs.length, inputBytes: dmcStreamBytes, float32Bytes: dmcFloats * 4 }),
+    dmc: res(t.dmc, dmcFloats * 4, {
+      streams: dmcInputs.length, inputBytes: dmcStreamBytes, float32Bytes: dmcFloats * 4,
+      stagesMs: Object.fromEntries(Object.keys(stageRuns[0]).map((k) => [k, median(stageRuns.slice(1).map((x) => x[k]))])),
+    }),
     meshopt: res(t.meshopt, meshoptInputs.floats * 4, {
       bufferViews: meshoptInputs.jobs.length, inputBytes: moBytesIn, outputBytes: moBytesOut,
       float32Bytes: meshoptInputs.floats * 4, outputMbPerS: moBytesOut / 1e6 / (median(t.meshopt.slice(1)) / 1e3),

@@ -36,10 +36,13 @@ int main(int argc, char** argv) {
   }
   if (jobs.empty()) { std::fprintf(stderr, "no inputs at %s.s0.*\n", prefix.c_str()); return 1; }
   std::vector<double> ms;
+  std::vector<std::vector<double>> stage_ms(6);
   uint64_t floats = 0;
   for (int r = 0; r <= runs; ++r) {
     auto t0 = std::chrono::steady_clock::now();
+    double stages[6] = {0, 0, 0, 0, 0, 0};
     for (Job& j : jobs) {
+      dmc_decode_timing timing = {};
       std::vector<float> out(j.info.output_floats);  // a fresh array, as a loader needs
       dmc_decode_params p = {};
       p.indices = reinterpret_cast<const uint32_t*>(j.tris.data());
@@ -47,19 +50,33 @@ int main(int argc, char** argv) {
       p.base_positions = reinterpret_cast<const float*>(j.base.data());
       p.targets = out.data();
       p.target_floats = out.size();
+      p.timing = &timing;
       if (dmc_decode(j.stream.data(), j.stream.size(), &p) != DMC_OK) {
         std::fprintf(stderr, "decode failed: %s\n", p.error_detail ? p.error_detail : "");
         return 1;
       }
       if (r == 0) floats += out.size();
+      const uint64_t ns[6] = {timing.header_ns, timing.basis_ns, timing.traversal_ns,
+                              timing.entropy_ns, timing.prediction_ns, timing.reconstruction_ns};
+      for (int i = 0; i < 6; ++i) stages[i] += ns[i] / 1e6;
     }
+    if (r > 0)
+      for (int i = 0; i < 6; ++i) stage_ms[i].push_back(stages[i]);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   std::vector<double> warm(ms.begin() + 1, ms.end());
   std::sort(warm.begin(), warm.end());
   size_t n = warm.size();
   double med = n % 2 ? warm[n / 2] : (warm[n / 2 - 1] + warm[n / 2]) / 2;
-  std::printf("{\"coldMs\":%.4f,\"medianMs\":%.4f,\"float32Bytes\":%llu,\"mbPerS\":%.3f}\n", ms[0], med,
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    size_t k = v.size();
+    return k % 2 ? v[k / 2] : (v[k / 2 - 1] + v[k / 2]) / 2;
+  };
+  const char* names[6] = {"header", "basis", "traversal", "entropy", "prediction", "reconstruction"};
+  std::printf("{\"coldMs\":%.4f,\"medianMs\":%.4f,\"float32Bytes\":%llu,\"mbPerS\":%.3f,\"stagesMs\":{", ms[0], med,
               (unsigned long long)(floats * 4), floats * 4 / 1e6 / (med / 1e3));
+  for (int i = 0; i < 6; ++i) std::printf("%s\"%s\":%.4f", i ? "," : "", names[i], median(stage_ms[i]));
+  std::printf("}}\n");
   return 0;
 }

@@ -82,5 +82,10 @@ for (const r of results.cases) {
       `${f(v.meshopt.medianMs, 2).padStart(8)} (${f(v.meshopt.coldMs).padStart(6)})  ${f(v.meshopt.mbPerS, 0).padStart(10)}   ${(v.dmc.medianMs / v.meshopt.medianMs).toFixed(1).padStart(8)}x`);
   }
   if (r.results.native) console.log(`  native        ${f(r.results.native.medianMs).padStart(7)} (${f(r.results.native.coldMs).padStart(6)})  ${f(r.results.native.mbPerS, 0).padStart(8)}`);
+  console.log('  dmc stages (median ms): ' + ['traversal', 'entropy', 'prediction', 'reconstruction'].join(' / '));
+  for (const [k, v] of Object.entries(r.results)) {
+    const st = (v.dmc ? v.dmc.stagesMs : v.stagesMs) || {};
+    console.log(`    ${k.padEnd(12)} ` + ['traversal', 'entropy', 'prediction', 'reconstruction'].map((x) => f(st[x]).padStart(6)).join(' / '));
+  }
 }
 console.log('\nresults: ' + join(OUT, 'results.json'));

@@ -142,12 +142,12 @@ export class DMCMeshMorphCompression {
         throw new Error(NAME + ': mesh ' + meshIndex + ' primitive ' + primIndex + ' ' + semantic + ' stream is for ' +
           info.vertexCount + ' vertices and ' + info.targetCount + ' targets, the primitive has ' + V + ' and ' + T);
       }
-      let ms = 0, inWorker = false;
+      let ms = 0, inWorker = false, stages = null;
       const t0 = performance.now();
-      const data = await decoder.decodeAsync(stream, triangles, base, (t, w) => { ms = t; inWorker = w; });
+      const data = await decoder.decodeAsync(stream, triangles, base, (t, w, st) => { ms = t; inWorker = w; stages = st; });
       const stat = { mesh: meshIndex, primitive: primIndex, semantic, vertexCount: V, triangleCount: triangles.length / 3,
         targetCount: T, streamBytes: stream.length, outputBytes: data.byteLength, decodeMs: ms,
-        wallMs: performance.now() - t0, worker: inWorker, info };
+        wallMs: performance.now() - t0, worker: inWorker, stages, info };
       this.stats.push(stat);
       return [name, semantic, data, stat];
     }));

@@ -26,6 +26,7 @@ function dmcCore(exports) {
   const FIELDS = ['bitstreamMajor', 'bitstreamMinor', 'vertexCount', 'triangleCount', 'targetCount',
     'basisSize', 'strategy', 'cost', 'predictor', 'quantBits', 'connectivityHash', 'baseHash'];
   const SECTIONS = ['header', 'average', 'basis', 'flags', 'residuals'];
+  const STAGES = ['header', 'basis', 'traversal', 'entropy', 'prediction', 'reconstruction'];
 
   function heap() {
     if (u8 === null || u8.buffer !== memory.buffer) u8 = new Uint8Array(memory.buffer);
@@ -78,7 +79,8 @@ function dmcCore(exports) {
     return o;
   }
 
-  return {
+  const api = {
+    lastStages: null,  // ms per decoding stage of the last decode (see dmc_decode_timing)
     info(stream) {
       return infoObject(readInfo(bytesOf(stream), false)[1]);
     },
@@ -86,7 +88,7 @@ function dmcCore(exports) {
       const src = bytesOf(stream);
       const [sp, w] = readInfo(src, true);
       const floats = w[12] + w[13] * 4294967296;
-      let ipt = 0, bp = 0, op = 0;
+      let ipt = 0, bp = 0, op = 0, tp = 0;
       try {
         if (w[13] !== 0 || floats > 0x1fffffff) throw new Error('DMC_mesh_morph_compression: output too large');
         if (target !== undefined && target.length !== floats)
@@ -100,8 +102,12 @@ function dmcCore(exports) {
           new Float32Array(memory.buffer, bp, m).set(basePositions);
         }
         op = alloc(floats * 4);
-        const r = exports.dmcw_decode(sp, src.length, ipt, n, bp, op, floats);
+        tp = alloc(6 * 8);
+        const r = exports.dmcw_decode(sp, src.length, ipt, n, bp, op, floats, tp);
         if (r !== 0) throw error(r);
+        const ms = new Float64Array(memory.buffer, tp, 6);
+        api.lastStages = {};
+        STAGES.forEach((name, i) => { api.lastStages[name] = ms[i]; });
         const out = target || new Float32Array(floats);
         out.set(new Float32Array(memory.buffer, op, floats));
         return out;
@@ -110,9 +116,11 @@ function dmcCore(exports) {
         if (ipt) exports.free(ipt);
         if (bp) exports.free(bp);
         if (op) exports.free(op);
+        if (tp) exports.free(tp);
       }
     },
   };
+  return api;
 }
 
 // What the standalone module may import (self-contained, workers get its
@@ -145,7 +153,7 @@ function dmcWorkerMain() {
     try {
       const t0 = performance.now();
       const out = core.decode(d.stream, d.indices, d.positions);
-      self.postMessage({ id: d.id, out, ms: performance.now() - t0 }, [out.buffer]);
+      self.postMessage({ id: d.id, out, ms: performance.now() - t0, stages: core.lastStages }, [out.buffer]);
     } catch (e) {
       self.postMessage({ id: d.id, error: String(e && e.message || e), code: e && e.code });
     }
@@ -251,7 +259,7 @@ export function createDMCDecoder(options = {}) {
         e.code = d.code;
         req.reject(e);
       } else {
-        req.resolve(d.out, d.ms);
+        req.resolve(d.out, d.ms, d.stages);
       }
     };
     worker.object.onerror = (event) => { event.preventDefault && event.preventDefault(); workerFailed(worker, 'worker error'); };
@@ -275,17 +283,19 @@ export function createDMCDecoder(options = {}) {
     info(stream) { return needCore().info(stream); },
     /** Decodes synchronously on this thread. Returns a Float32Array of T*V*3 floats. */
     decode(stream, indices, basePositions, target) { return needCore().decode(stream, indices, basePositions, target); },
+    /** ms per stage (header, basis, traversal, entropy, prediction, reconstruction) of the last decode here. */
+    get lastStages() { return core ? core.lastStages : null; },
     /**
      * Decodes in a worker when useWorkers() was called and workers can run,
-     * otherwise here. Resolves to the Float32Array; `lastWorkerMs` of the
-     * result's promise is not kept: pass onTime to learn the decode time.
+     * otherwise here. Resolves to the Float32Array; onTime(ms, inWorker,
+     * stages), when given, receives the decode time.
      */
     decodeAsync(stream, indices, basePositions, onTime) {
       return load().then(() => {
         const local = () => {
           const t0 = performance.now();
           const out = core.decode(stream, indices, basePositions);
-          if (onTime) onTime(performance.now() - t0, false);
+          if (onTime) onTime(performance.now() - t0, false, core.lastStages);
           return out;
         };
         let worker = null;
@@ -307,7 +317,7 @@ export function createDMCDecoder(options = {}) {
           worker.pending += cost;
           requests.set(id, {
             worker, cost, reject,
-            resolve: (out, ms) => { if (onTime) onTime(ms, true); resolve(out); },
+            resolve: (out, ms, stages) => { if (onTime) onTime(ms, true, stages); resolve(out); },
             fallback: () => { try { resolve(local()); } catch (e) { reject(e); } },
           });
           const transfer = [msg.stream.buffer];

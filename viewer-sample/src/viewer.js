@@ -191,9 +191,15 @@ function summary() {
     T = Math.max(T, g.morphAttributes.position.length);
   }
   const decodeMs = stats.reduce((s, x) => s + x.decodeMs, 0);
+  let stages = null;
+  for (const x of stats) {
+    if (!x.stages) continue;
+    stages = stages || {};
+    for (const [k, v] of Object.entries(x.stages)) stages[k] = (stages[k] || 0) + v;
+  }
   const outputBytes = stats.reduce((s, x) => s + x.outputBytes, 0);
   return {
-    name: d.name, fileBytes: d.bytes, loadMs: d.loadMs, decodeMs, outputBytes,
+    name: d.name, fileBytes: d.bytes, loadMs: d.loadMs, decodeMs, stages, outputBytes,
     streams: stats.length, streamBytes: stats.reduce((s, x) => s + x.streamBytes, 0),
     worker: stats.length > 0 && stats.every((x) => x.worker), wasm: DMCDecoder.variant, vertices: V, triangles: F, targets: T,
     frames: state.frameTimes.length, compressed: stats.length > 0,
@@ -221,6 +227,7 @@ function showStats() {
     rows.push(['dmc streams', s.streams + ', ' + fmtB(s.streamBytes)]);
     rows.push(['decode time', s.decodeMs.toFixed(1) + ' ms (' + (s.worker ? 'worker' : 'main thread') + ', ' + s.wasm + ')']);
     rows.push(['decoded targets', fmtB(s.outputBytes) + ', ' + (s.outputBytes / 1e6 / (s.decodeMs / 1e3)).toFixed(0) + ' MB/s']);
+    if (s.stages) rows.push(['stages (ms)', Object.entries(s.stages).map(([k, v]) => k + ' ' + v.toFixed(1)).join(', ')]);
   } else if ((d0().gltf.parser.json.extensionsUsed || []).includes(EXT)) {
     rows.push(['dmc streams', 'not decoded: the file carries fallback float targets']);
   } else {

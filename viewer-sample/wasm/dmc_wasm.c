@@ -56,11 +56,17 @@ DMCW_EXPORT int dmcw_info(const void* data, uint32_t size, uint32_t* out) {
 }
 
 /* Decodes into |targets| (target_floats floats, from dmcw_info). The decoder
- * allocates its scratch with malloc and frees it before returning. */
+ * allocates its scratch with malloc and frees it before returning. When
+ * |stage_ms| is not NULL it receives the time of each stage in milliseconds:
+ * header, basis, traversal, entropy, prediction, reconstruction. */
 DMCW_EXPORT int dmcw_decode(const void* data, uint32_t size, const uint32_t* indices, uint32_t index_count,
-                            const float* base_positions, float* targets, uint32_t target_floats) {
+                            const float* base_positions, float* targets, uint32_t target_floats,
+                            double* stage_ms) {
   dmc_decode_params p;
+  dmc_decode_timing timing;
   memset(&p, 0, sizeof p);
+  memset(&timing, 0, sizeof timing);
+  if (stage_ms) p.timing = &timing;
   p.indices = indices;
   p.index_count = index_count;
   p.base_positions = base_positions;
@@ -68,6 +74,11 @@ DMCW_EXPORT int dmcw_decode(const void* data, uint32_t size, const uint32_t* ind
   p.target_floats = target_floats;
   dmc_result r = dmc_decode(data, size, &p);
   g_detail = p.error_detail;
+  if (stage_ms) {
+    const uint64_t ns[6] = {timing.header_ns, timing.basis_ns, timing.traversal_ns,
+                            timing.entropy_ns, timing.prediction_ns, timing.reconstruction_ns};
+    for (int i = 0; i < 6; ++i) stage_ms[i] = (double)ns[i] / 1e6;
+  }
   return r;
 }
 
