@@ -15,11 +15,14 @@ constexpr uint64_t kDecisionsPerByte = 4096;
 
 // The decoder's working memory: per claimed triangle a fixed amount (the
 // caller must hand over the 3M indices, hash-checked, before any of it is
-// allocated), and otherwise what the section sizes allow: 22 bytes per
-// feature value (V x N <= 4096 (residual bytes + 8)), 12 per average value,
-// 4 per basis value, plus the fixed models and arena padding.
+// allocated), and otherwise what the section sizes allow: 50 bytes per
+// feature value (V x N <= 4096 (residual bytes + 8); 12 bytes per value and
+// 38 per vertex: traversal state, the recorded traversal order and its
+// events), 12 per average value, 4 per basis value, plus the fixed models
+// and arena padding. So about 200 KB per stream byte at most, whatever the
+// header claims: the format lets a byte carry up to 4096 values.
 constexpr uint64_t kScratchPerTriangle = 128;
-constexpr uint64_t kScratchPerStreamByte = 22 * kDecisionsPerByte;
+constexpr uint64_t kScratchPerStreamByte = 50 * kDecisionsPerByte;
 constexpr uint64_t kScratchFixed = 32 * 1024;
 
 inline uint64_t max_scratch(uint64_t stream_bytes, uint64_t triangles) {

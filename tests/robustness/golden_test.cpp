@@ -1,1 +1,197 @@
+// Golden files: compressed files of each released bitstream version, kept
+// forever. Every decoder must decode every stream in them to exactly the
+// float32 targets recorded in the manifest (SHA-256 of the T x V x 3 output
+// as little-endian bytes). tests/golden/make_golden.py wrote them; never
+// regenerate a released version's files, add a new version directory.
 #include <gtest/gtest.h>
+
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "dmc/dmc_decode.h"
+#include "gltf/accessor.h"
+#include "gltf/base_mesh.h"
+#include "gltf/document.h"
+#include "gltf/morph_file.h"
+#include "sha256.h"
+
+namespace dmc {
+namespace {
+
+using gltf::Json;
+
+const char* kVersions[] = {"v1.0"};
+
+std::string dir_of(const char* version) { return std::string(DMC_TESTS_DIR) + "/golden/" + version; }
+
+std::vector<uint8_t> read_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return std::vector<uint8_t>((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
+Json manifest(const char* version) {
+  std::vector<uint8_t> b = read_file(dir_of(version) + "/manifest.json");
+  Json j = Json::parse(b.begin(), b.end(), nullptr, false);
+  EXPECT_FALSE(j.is_discarded()) << version;
+  return j;
+}
+
+std::string float_sha256(const std::vector<float>& v) {
+  std::vector<uint8_t> bytes(v.size() * 4);
+  for (size_t i = 0; i < v.size(); ++i) {
+    uint32_t bits;
+    std::memcpy(&bits, &v[i], 4);
+    for (int k = 0; k < 4; ++k) bytes[4 * i + size_t(k)] = uint8_t(bits >> (8 * k));
+  }
+  return test::sha256(bytes.data(), bytes.size());
+}
+
+struct GoldenStream {
+  std::string label;
+  std::vector<uint8_t> bytes;
+  Json expect;
+};
+
+// Every stream of every golden file, checked against its manifest entry.
+std::vector<GoldenStream> golden_streams(const char* version) {
+  std::vector<GoldenStream> out;
+  Json m = manifest(version);
+  for (const Json& f : m["files"]) {
+    std::string path = dir_of(version) + "/" + f["file"].get<std::string>();
+    std::vector<uint8_t> file = read_file(path);
+    EXPECT_EQ(test::sha256(file.data(), file.size()), f["file_sha256"]) << path << " was changed";
+    gltf::Document doc;
+    Status st = gltf::parse_document(file, dir_of(version), &doc);
+    EXPECT_TRUE(st.ok) << path << ": " << st.message;
+    if (!st.ok) continue;
+    std::vector<gltf::StreamRef> refs;
+    EXPECT_TRUE(gltf::find_streams(doc, &refs).ok) << path;
+    EXPECT_EQ(refs.size(), f["streams"].size()) << path;
+    for (const Json& s : f["streams"])
+      for (const auto& r : refs)
+        if (r.mesh == s["mesh"] && r.primitive == s["primitive"] && r.semantic == s["semantic"])
+          out.push_back({path + " " + r.semantic, std::vector<uint8_t>(r.data, r.data + r.size), s});
+  }
+  return out;
+}
+
+TEST(Golden, CoverTheFormat) {
+  for (const char* version : kVersions) {
+    std::set<int> strategies, predictors;
+    std::set<std::string> semantics;
+    std::set<bool> draco;
+    for (const GoldenStream& g : golden_streams(version)) {
+      strategies.insert(g.expect["strategy"].get<int>());
+      predictors.insert(g.expect["predictor"].get<int>());
+      semantics.insert(g.expect["semantic"].get<std::string>());
+      draco.insert(g.expect["draco_base"].get<bool>());
+    }
+    EXPECT_EQ(strategies, (std::set<int>{0, 1, 2, 3})) << version;
+    EXPECT_EQ(predictors, (std::set<int>{0, 1})) << version;
+    EXPECT_TRUE(semantics.count("POSITION") && semantics.count("NORMAL")) << version;
+    EXPECT_EQ(draco.size(), 2u) << version;
+  }
+}
+
+// The stream alone, through the C API, against the base mesh and triangles
+// of its primitive (Draco-decoded where the file has Draco).
+TEST(Golden, StreamsDecodeToTheRecordedBits) {
+  for (const char* version : kVersions) {
+    Json m = manifest(version);
+    size_t checked = 0;
+    for (const Json& f : m["files"]) {
+      std::string path = dir_of(version) + "/" + f["file"].get<std::string>();
+      gltf::Document doc;
+      ASSERT_TRUE(gltf::load_document(path, &doc).ok) << path;
+      for (const Json& s : f["streams"]) {
+        const Json& prim = doc.json["meshes"][s["mesh"].get<size_t>()]["primitives"][s["primitive"].get<size_t>()];
+        gltf::BaseMesh base;
+        ASSERT_TRUE(gltf::read_base_mesh(doc, prim, &base).ok) << path;
+        int view = gltf::stream_view(prim, s["semantic"].get<std::string>());
+        const uint8_t* data;
+        size_t size;
+        ASSERT_TRUE(gltf::buffer_view_bytes(doc, view, &data, &size).ok) << path;
+        // An exact-size copy, so that AddressSanitizer sees any over-read.
+        std::unique_ptr<uint8_t[]> copy(new uint8_t[size]);
+        std::memcpy(copy.get(), data, size);
+        EXPECT_EQ(test::sha256(copy.get(), size), s["stream_sha256"]) << path;
+        dmc_info info;
+        ASSERT_EQ(dmc_read_info(copy.get(), size, nullptr, &info, nullptr), DMC_OK) << path;
+        EXPECT_EQ(info.bitstream_major, 1u);
+        EXPECT_EQ(info.vertex_count, s["vertices"].get<uint32_t>());
+        EXPECT_EQ(info.triangle_count, s["triangles"].get<uint32_t>());
+        EXPECT_EQ(info.target_count, s["targets"].get<uint32_t>());
+        EXPECT_EQ(info.basis_size, s["basis_size"].get<uint32_t>());
+        std::vector<float> positions = base.positions();
+        std::vector<float> out(info.output_floats);
+        dmc_decode_params p = {};
+        p.indices = base.triangles.data();
+        p.index_count = base.triangles.size();
+        p.base_positions = positions.data();
+        p.targets = out.data();
+        p.target_floats = out.size();
+        ASSERT_EQ(dmc_decode(copy.get(), size, &p), DMC_OK) << path << ": " << p.error_detail;
+        EXPECT_EQ(float_sha256(out), s["decoded_sha256"]) << path << " " << s["semantic"];
+        ++checked;
+      }
+    }
+    EXPECT_GE(checked, 15u) << version;
+  }
+}
+
+// The whole file through the converter's decode: the plain targets it
+// writes are the recorded bits too.
+TEST(Golden, FilesDecodeToTheRecordedBits) {
+  for (const char* version : kVersions) {
+    Json m = manifest(version);
+    for (const Json& f : m["files"]) {
+      std::string path = dir_of(version) + "/" + f["file"].get<std::string>();
+      gltf::Document doc;
+      ASSERT_TRUE(gltf::load_document(path, &doc).ok) << path;
+      Status st = gltf::decode_document(&doc);
+      ASSERT_TRUE(st.ok) << path << ": " << st.message;
+      for (const Json& s : f["streams"]) {
+        const Json& prim = doc.json["meshes"][s["mesh"].get<size_t>()]["primitives"][s["primitive"].get<size_t>()];
+        std::string sem = s["semantic"];
+        std::vector<float> all;
+        for (const Json& t : prim["targets"]) {
+          std::vector<float> one;
+          ASSERT_TRUE(gltf::read_floats(doc, t[sem].get<int>(), 3, &one).ok);
+          all.insert(all.end(), one.begin(), one.end());
+        }
+        EXPECT_EQ(float_sha256(all), s["decoded_sha256"]) << path << " " << sem;
+      }
+    }
+  }
+}
+
+// Every proper prefix of every golden stream, each in a fresh buffer of
+// exactly its size: rejected as truncated, never read past its end.
+TEST(Golden, EveryTruncatedPrefixIsRejected) {
+  for (const char* version : kVersions) {
+    std::vector<GoldenStream> streams = golden_streams(version);
+    ASSERT_FALSE(streams.empty());
+    for (const GoldenStream& g : streams) {
+      for (size_t n = 0; n < g.bytes.size(); ++n) {
+        std::unique_ptr<uint8_t[]> prefix(new uint8_t[n ? n : 1]);
+        std::memcpy(prefix.get(), g.bytes.data(), n);
+        const uint8_t* data = n ? prefix.get() : nullptr;
+        dmc_info info;
+        dmc_result r = dmc_read_info(data, n, nullptr, &info, nullptr);
+        ASSERT_EQ(r, n ? DMC_ERR_TRUNCATED : DMC_ERR_INVALID_ARGUMENT) << g.label << " prefix " << n;
+        float out[3];
+        dmc_decode_params p = {};
+        p.targets = out;
+        p.target_floats = 3;
+        ASSERT_EQ(dmc_decode(data, n, &p), r) << g.label << " prefix " << n;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace dmc

@@ -1,1 +1,256 @@
+// Decoder limits (issue 5): counts a stream's bytes cannot hold are refused,
+// the caps of dmc_limits hold and can be lowered, and whatever a small
+// stream claims, the memory and work it can make the decoder spend stay
+// within decoder_bounds.h. Deterministic: sizes and counts are asserted,
+// never wall-clock time.
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <vector>
+
+#include "common/format.h"
+#include "common/stream_header.h"
+#include "decoder_bounds.h"
+#include "dmc/dmc_decode.h"
+
+namespace dmc {
+namespace {
+
+namespace fs = std::filesystem;
+
+dmc_limits defaults() {
+  dmc_limits l;
+  dmc_default_limits(&l);
+  return l;
+}
+
+// A sealed stream with this header and |body| bytes of sections (zeros);
+// section sizes as given.
+std::vector<uint8_t> stream_with(StreamHeader h) {
+  h.major = kMajor;
+  std::vector<uint8_t> s;
+  write_header(h, s);
+  uint64_t body = 0;
+  for (uint32_t z : h.section_size) body += z;
+  s.resize(s.size() + body, 0);
+  seal_stream(s);
+  return s;
+}
+
+// The headers that claim the most a |size|-byte stream may: every count as
+// large as the section-size rules let the bytes justify, for every split of
+// the bytes between the sections, every strategy, and V, T, N balanced in
+// different ways; plus random ones.
+std::vector<std::vector<uint8_t>> greedy_headers(uint32_t size, std::mt19937& rng, const dmc_limits& lim) {
+  std::vector<std::vector<uint8_t>> out;
+  const uint64_t D = bounds::kDecisionsPerByte;
+  for (int trial = 0; trial < 400; ++trial) {
+    StreamHeader h;
+    h.strategy = uint8_t(trial % 4);
+    h.cost = 1;
+    const uint32_t body = size - 48;  // room for the header's varints
+    uint32_t s1 = 0, s2 = 0, s3 = 0;
+    uint32_t N = trial % 5 == 0 ? 0 : 1u << (rng() % 11);  // 0, 1 .. 1024
+    uint32_t s0 = 5 + rng() % (body / 4);
+    if (N > 0) {
+      s1 = std::min<uint32_t>(body - s0 - 2, 5 * N + rng() % (body / 2 + 1));
+      if (s1 < 5 * N) N = s1 / 5;
+      s2 = h.strategy == kS0 ? 0 : 1;
+      s3 = body - s0 - s1 - s2;
+    }
+    if (N == 0) s0 = body;
+    // T as large as the average and basis sections allow, V as the
+    // residuals allow.
+    uint64_t T = std::min<uint64_t>(4096, D * (s0 - 5 + 8) / 3);
+    if (N > 0) T = std::min<uint64_t>(T, D * (s1 - 5 * N + 8) / (3 * uint64_t(N)));
+    if (N > 3 * T) N = uint32_t(3 * T);
+    uint64_t V = N > 0 ? D * (uint64_t(s3) + 8) / N : (1u << 24) >> (rng() % 12);
+    V = std::min<uint64_t>(V, 1u << 24);
+    if (trial % 3 == 1) V >>= rng() % 8;
+    if (trial % 3 == 2) T >>= rng() % 8;
+    // Within the caps, when asked to be.
+    V = std::min<uint64_t>(V, lim.max_vertices);
+    T = std::min<uint64_t>(T, lim.max_targets);
+    if (N > lim.max_basis_size) N = lim.max_basis_size;
+    while (V > 0 && (12 * V * std::max<uint64_t>(T, 1) > lim.max_output_bytes ||
+                     3 * V * std::max<uint64_t>(T, 1) * N > lim.max_work_per_byte * size))
+      V = V * 7 / 8;
+    if (V == 0 && N > 0) V = 1;
+    h.vertex_count = uint32_t(V);
+    h.target_count = uint32_t(std::max<uint64_t>(T, 1));
+    h.basis_size = N;
+    h.triangle_count = trial % 2 ? 0 : uint32_t((1u << 26) >> (rng() % 16));
+    h.section_size[kAverage] = s0;
+    h.section_size[kBasis] = s1;
+    h.section_size[kFlags] = s2;
+    h.section_size[kResiduals] = s3;
+    out.push_back(stream_with(h));
+  }
+  return out;
+}
+
+TEST(Limits, SmallStreamsClaimLittle) {
+  std::mt19937 rng(1);
+  const dmc_limits lim = defaults();
+  uint64_t max_scratch_no_triangles = 0, accepted = 0;
+  for (uint32_t size : {200u, 1024u}) {
+    for (const auto& s : greedy_headers(size, rng, lim)) {
+      dmc_info info;
+      if (dmc_read_info(s.data(), s.size(), nullptr, &info, nullptr) != DMC_OK) continue;
+      ++accepted;
+      const char* broken = bounds::check(info, s.size(), lim);
+      EXPECT_EQ(broken, nullptr) << broken;
+      if (info.basis_size == 0 || info.triangle_count == 0)
+        max_scratch_no_triangles = std::max(max_scratch_no_triangles, info.scratch_bytes);
+      // The work and output caps are those of the spec (section 12).
+      EXPECT_LE(3 * uint64_t(info.vertex_count) * info.target_count * info.basis_size, (uint64_t(1) << 22) * s.size());
+      EXPECT_LE(info.output_bytes, uint64_t(1) << 32);
+    }
+  }
+  EXPECT_GT(accepted, 100u);  // the generator does reach the limits
+  // A 1 KB stream never makes the decoder reserve more than 256 MB, apart
+  // from 128 bytes per triangle it checks against the caller's indices
+  // (3M of them, hash-verified) before allocating anything.
+  EXPECT_LE(max_scratch_no_triangles, bounds::max_scratch(1024, 0));
+  EXPECT_LE(bounds::max_scratch(1024, 0), uint64_t(256) << 20);
+  RecordProperty("max_scratch_bytes_1k", std::to_string(max_scratch_no_triangles));
+}
+
+// Triangles cost scratch only once the caller has shown the 3M indices: a
+// header claiming 2^26 triangles is refused before any allocation (here a
+// 16-byte caller scratch buffer would be reported too small if reached).
+TEST(Limits, TrianglesNeedTheCallersIndices) {
+  StreamHeader h;
+  h.strategy = kS0;
+  h.cost = 1;
+  h.vertex_count = 3;
+  h.triangle_count = 1u << 26;
+  h.target_count = 1;
+  h.basis_size = 1;
+  h.section_size[kAverage] = 6;
+  h.section_size[kBasis] = 6;
+  h.section_size[kResiduals] = 4;
+  std::vector<uint8_t> s = stream_with(h);
+  dmc_info info;
+  ASSERT_EQ(dmc_read_info(s.data(), s.size(), nullptr, &info, nullptr), DMC_OK);
+  EXPECT_GT(info.scratch_bytes, uint64_t(1) << 32);  // what 2^26 triangles would need
+  uint32_t idx[3] = {0, 1, 2};
+  float out[9];
+  alignas(16) uint8_t scratch[16];
+  dmc_decode_params p = {};
+  p.indices = idx;
+  p.index_count = 3;
+  p.targets = out;
+  p.target_floats = 9;
+  p.scratch = scratch;
+  p.scratch_size = sizeof scratch;
+  EXPECT_EQ(dmc_decode(s.data(), s.size(), &p), DMC_ERR_CONNECTIVITY_MISMATCH);
+  // The caller's cap refuses it outright.
+  dmc_limits lim = defaults();
+  lim.max_triangles = 1u << 20;
+  EXPECT_EQ(dmc_read_info(s.data(), s.size(), &lim, &info, nullptr), DMC_ERR_LIMIT);
+}
+
+// Without a basis every vertex is the average: V is bounded only by the
+// output caps, and costs the decoder no memory.
+TEST(Limits, VerticesWithoutBasisCostNoScratch) {
+  StreamHeader h;
+  h.strategy = kS0;
+  h.cost = 1;
+  h.vertex_count = 1u << 24;
+  h.target_count = 16;
+  h.section_size[kAverage] = 8;
+  std::vector<uint8_t> s = stream_with(h);
+  dmc_info info;
+  ASSERT_EQ(dmc_read_info(s.data(), s.size(), nullptr, &info, nullptr), DMC_OK);
+  EXPECT_LE(info.scratch_bytes, bounds::max_scratch(s.size(), 0));
+  EXPECT_LE(info.scratch_bytes, uint64_t(64) << 10);
+  EXPECT_EQ(info.output_bytes, uint64_t(12) << 28);
+  // The output is the caller's to cap.
+  dmc_limits lim = defaults();
+  lim.max_output_bytes = uint64_t(64) << 20;
+  EXPECT_EQ(dmc_read_info(s.data(), s.size(), &lim, &info, nullptr), DMC_ERR_LIMIT);
+}
+
+// Lowered caps hold for every header the generator makes.
+TEST(Limits, LoweredCapsHold) {
+  std::mt19937 rng(2);
+  dmc_limits lim = defaults();
+  lim.max_vertices = 1u << 16;
+  lim.max_triangles = 1u << 17;
+  lim.max_targets = 256;
+  lim.max_basis_size = 64;
+  lim.max_output_bytes = uint64_t(16) << 20;
+  lim.max_work_per_byte = 1u << 12;
+  int accepted = 0;
+  for (const auto& s : greedy_headers(1024, rng, lim)) {
+    dmc_info info;
+    dmc_result r = dmc_read_info(s.data(), s.size(), &lim, &info, nullptr);
+    if (r != DMC_OK) continue;
+    ++accepted;
+    EXPECT_EQ(bounds::check(info, s.size(), lim), nullptr);
+    float out[3];
+    dmc_decode_params p = {};
+    p.targets = out;
+    p.target_floats = 3;
+    p.limits = &lim;
+    EXPECT_NE(dmc_decode(s.data(), s.size(), &p), DMC_ERR_LIMIT);
+  }
+  EXPECT_GT(accepted, 50);
+}
+
+// Caps raised as far as they go: products that no longer fit 64 bits are
+// refused rather than wrapped (V = T = 2^31 once gave an output of 0 bytes).
+TEST(Limits, RaisedCapsDoNotOverflow) {
+  dmc_limits lim;
+  lim.max_vertices = UINT32_MAX;
+  lim.max_triangles = UINT32_MAX;
+  lim.max_targets = UINT32_MAX;
+  lim.max_basis_size = UINT32_MAX;
+  lim.max_output_bytes = UINT64_MAX;
+  lim.max_work_per_byte = UINT64_MAX;
+  struct Case {
+    uint32_t V, M, T, N;
+  } cases[] = {{1u << 31, 0, 1u << 31, 0}, {UINT32_MAX, 0, UINT32_MAX, 0}, {1u << 31, 0, 1u << 30, 1u << 30},
+               {3, UINT32_MAX, 1, 1}, {3, (UINT32_MAX - 1) / 6 + 1, 1, 1}};
+  for (const Case& c : cases) {
+    StreamHeader h;
+    h.strategy = kS0;
+    h.cost = 1;
+    h.vertex_count = c.V;
+    h.triangle_count = c.M;
+    h.target_count = c.T;
+    h.basis_size = c.N;
+    h.section_size[kAverage] = 6;
+    std::vector<uint8_t> s = stream_with(h);
+    dmc_info info;
+    EXPECT_EQ(dmc_read_info(s.data(), s.size(), &lim, &info, nullptr), DMC_ERR_LIMIT)
+        << c.V << " " << c.M << " " << c.T << " " << c.N;
+  }
+}
+
+// Every stream the fuzzer kept and every malformed stream obeys the bounds.
+TEST(Limits, SavedStreamsObeyTheBounds) {
+  const dmc_limits lim = defaults();
+  size_t n = 0;
+  for (const char* d : {"/fuzz/corpus/decode", "/malformed"}) {
+    for (const auto& e : fs::directory_iterator(std::string(DMC_TESTS_DIR) + d)) {
+      if (e.path().extension() == ".json" || e.path().extension() == ".py") continue;
+      std::ifstream f(e.path(), std::ios::binary);
+      std::vector<uint8_t> s((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+      // Fuzzer-made streams carry no valid CRC (the fuzz build skips it).
+      if (s.size() >= kFixedHeaderBytes && std::equal(kMagic, kMagic + 4, s.begin())) seal_stream(s);
+      dmc_info info;
+      if (s.empty() || dmc_read_info(s.data(), s.size(), nullptr, &info, nullptr) != DMC_OK) continue;
+      EXPECT_EQ(bounds::check(info, s.size(), lim), nullptr) << e.path();
+      ++n;
+    }
+  }
+  EXPECT_GT(n, 10u);
+}
+
+}  // namespace
+}  // namespace dmc

@@ -205,7 +205,7 @@ const VertexAttribute* BaseMesh::find(const std::string& semantic) const {
 std::vector<float> BaseMesh::positions() const {
   const VertexAttribute* p = find("POSITION");
   std::vector<float> out(size_t(vertex_count) * 3, 0.0f);
-  if (!p) return out;
+  if (!p || p->components != 3 || p->values.size() < out.size()) return out;
   for (size_t i = 0; i < out.size(); ++i)
     out[i] = float(p->normalized ? normalized_value(p->values[i], p->component_type) : p->values[i]);
   return out;
@@ -294,6 +294,10 @@ Status read_base_mesh(const Document& doc, const Json& prim, BaseMesh* out) {
     if (!st.ok) return Status::Error(it.key() + ": " + st.message);
     out->attributes.push_back(std::move(a));
   }
+  const VertexAttribute* position = out->find("POSITION");
+  if (!position || position->components != 3)
+    return Status::Error("POSITION has " + std::to_string(position ? position->components : 0) +
+                         " components, not 3 (VEC3)");
   // POSITION first: Draco, and readers of this struct, expect it there.
   std::stable_partition(out->attributes.begin(), out->attributes.end(),
                         [](const VertexAttribute& a) { return a.semantic == "POSITION"; });

@@ -6,6 +6,7 @@
 #include <tiny_gltf.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cmath>
 #include <cstring>
@@ -62,6 +63,44 @@ Status json_text(const std::vector<uint8_t>& file, bool* glb, std::string* text)
   if (20 + chunk > length) return Status::Error("truncated GLB JSON chunk");
   text->assign(file.begin() + 20, file.begin() + 20 + chunk);
   return Status::Ok();
+}
+
+// Deepest nesting of arrays and objects in JSON text (strings skipped):
+// the JSON libraries copy and walk documents recursively, so a file nested
+// thousands deep would exhaust the stack.
+size_t json_depth(const std::string& t) {
+  size_t depth = 0, deepest = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < t.size(); ++i) {
+    char c = t[i];
+    if (in_string) {
+      if (c == '\\') ++i;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return deepest;
+}
+constexpr size_t kMaxJsonDepth = 256;
+
+// tinygltf's message as one readable line: no newlines, data: URIs without
+// their payload, and not longer than a line should be.
+std::string one_line(std::string err) {
+  while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
+  for (char& c : err)
+    if (c == '\n' || c == '\r') c = ' ';
+  for (size_t at = err.find("base64,"); at != std::string::npos; at = err.find("base64,", at + 7)) {
+    size_t end = at + 7;
+    while (end < err.size() && err[end] != ' ' && err[end] != '\'' && err[end] != '"') ++end;
+    if (end - at > 7 + 16) err.replace(at + 7, end - at - 7, "...");
+  }
+  if (err.size() > 300) err = err.substr(0, 297) + "...";
+  return err;
 }
 
 struct ImageSink {
@@ -219,9 +258,13 @@ Status load_document(const std::string& path, Document* doc) {
 Status parse_document(std::vector<uint8_t> file, const std::string& dir, Document* doc) {
   *doc = Document();
   doc->file_bytes = file.size();
-  Status st = expand_meshopt(&file);
-  if (!st.ok) return st;
   std::string text;
+  Status st = json_text(file, &doc->from_glb, &text);
+  if (!st.ok) return st;
+  if (json_depth(text) > kMaxJsonDepth)
+    return Status::Error("JSON nested more than " + std::to_string(kMaxJsonDepth) + " levels deep");
+  st = expand_meshopt(&file);
+  if (!st.ok) return st;
   st = json_text(file, &doc->from_glb, &text);
   if (!st.ok) return st;
   doc->json = Json::parse(text, nullptr, false);
@@ -275,9 +318,7 @@ Status parse_document(std::vector<uint8_t> file, const std::string& dir, Documen
                 : loader.LoadASCIIFromString(&model, &err, &warn, text.data(),
                                              unsigned(text.size()), dir);
   if (!ok) {
-    while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
-    for (char& c : err)
-      if (c == '\n') c = ' ';
+    err = one_line(err);
     return Status::Error(err.empty() ? "cannot parse glTF" : err);
   }
   doc->buffers.clear();

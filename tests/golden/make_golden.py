@@ -1,0 +1,149 @@
+#!/usr/bin/env python3
+"""Makes the golden files of one bitstream version (run once per version;
+the files are then frozen: every later decoder must decode them to the same
+bits, see tests/robustness/golden_test.cpp).
+
+    make_golden.py --dmc build/converter/dmc --out tests/golden/v1.0
+
+It encodes samples/*.glb (and a copy of wave-sheet with NORMAL targets, made
+by add_normals.py) with several option sets, decodes each result with
+`dmc decode`, and records in manifest.json, per dmc stream, the SHA-256 of
+the stream and of its decoded float32 targets (T x V x 3, target-major, as
+dmc_decode writes them). Where the base mesh is stored raw, the independent
+tools/reference_decoder.py (numpy) must give the same bits.
+"""
+import argparse
+import hashlib
+import json
+import os
+import struct
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+
+SETS = [
+    ("wave-sheet", "default", []),
+    ("wave-sheet", "raw", ["--base", "raw"]),
+    ("wave-sheet", "s0", ["--strategy", "s0"]),
+    ("wave-sheet", "parallelogram-raw", ["--predictor", "parallelogram", "--base", "raw"]),
+    ("wave-sheet", "fixed", ["--bits", "5", "--basis", "6"]),
+    ("blob-moon", "default", []),
+    ("blob-moon", "s3-length-raw", ["--strategy", "s3", "--cost", "length", "--base", "raw"]),
+    ("blob-moon", "parallelogram", ["--predictor", "parallelogram"]),
+    ("bending-tube", "default", []),
+    ("bending-tube", "s1-fixed", ["--strategy", "s1", "--bits", "4", "--basis", "3"]),
+    ("bending-tube", "s0-raw", ["--strategy", "s0", "--base", "raw"]),
+    ("wave-sheet-normals", "default", []),
+    ("wave-sheet-normals", "raw-fixed", ["--base", "raw", "--bits", "5", "--basis", "4"]),
+]
+
+EXTENSION = "DMC_mesh_morph_compression"
+
+
+def read_glb(path):
+    data = open(path, "rb").read()
+    jlen = struct.unpack_from("<I", data, 12)[0]
+    gltf = json.loads(data[20:20 + jlen])
+    off = 20 + jlen
+    binc = b""
+    if off + 8 <= len(data):
+        blen = struct.unpack_from("<I", data, off)[0]
+        binc = data[off + 8:off + 8 + blen]
+    return gltf, binc
+
+
+def view_bytes(gltf, binc, index):
+    v = gltf["bufferViews"][index]
+    off = v.get("byteOffset", 0)
+    return binc[off:off + v["byteLength"]]
+
+
+def float_data(gltf, binc, index):
+    a = gltf["accessors"][index]
+    assert a["componentType"] == 5126 and a["type"] == "VEC3" and "sparse" not in a
+    v = gltf["bufferViews"][a["bufferView"]]
+    assert v.get("byteStride", 12) == 12
+    off = v.get("byteOffset", 0) + a.get("byteOffset", 0)
+    return binc[off:off + 12 * a["count"]]
+
+
+def varints(b, pos, n):
+    out = []
+    for _ in range(n):
+        v = shift = 0
+        while True:
+            c = b[pos]
+            pos += 1
+            v |= (c & 0x7F) << shift
+            shift += 7
+            if not c & 0x80:
+                break
+        out.append(v)
+    return out
+
+
+def sha(b):
+    return hashlib.sha256(b).hexdigest()
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--dmc", required=True)
+    ap.add_argument("--out", required=True)
+    args = ap.parse_args()
+    os.makedirs(args.out, exist_ok=True)
+    tmp = tempfile.mkdtemp(prefix="dmc-golden-")
+    inputs = {n: os.path.join(ROOT, "samples", n + ".glb") for n in ("wave-sheet", "blob-moon", "bending-tube")}
+    inputs["wave-sheet-normals"] = os.path.join(tmp, "wave-sheet-normals.glb")
+    subprocess.check_call([sys.executable, os.path.join(HERE, "add_normals.py"), inputs["wave-sheet"],
+                           inputs["wave-sheet-normals"]])
+    version = subprocess.check_output([args.dmc, "--version"], text=True).strip()
+    manifest = {"bitstream": os.path.basename(os.path.normpath(args.out)).lstrip("v"),
+                "made_with": version, "files": []}
+    for sample, name, opts in SETS:
+        fname = "%s-%s.glb" % (sample, name)
+        path = os.path.join(args.out, fname)
+        subprocess.check_call([args.dmc, "encode", inputs[sample], "-o", path, "-q"] + opts)
+        decoded = os.path.join(tmp, fname)
+        subprocess.check_call([args.dmc, "decode", path, "-o", decoded])
+        gltf, binc = read_glb(path)
+        dgltf, dbinc = read_glb(decoded)
+        entry = {"file": fname, "file_sha256": sha(open(path, "rb").read()), "source": sample + ".glb",
+                 "options": " ".join(opts) or "(defaults)", "streams": []}
+        for m, mesh in enumerate(gltf["meshes"]):
+            for p, prim in enumerate(mesh["primitives"]):
+                ext = prim.get("extensions", {}).get(EXTENSION)
+                if ext is None:
+                    continue
+                views = [("POSITION", ext["bufferView"])] + sorted(ext.get("attributes", {}).items())
+                for sem, view in views:
+                    s = view_bytes(gltf, binc, view)
+                    assert s[:4] == b"DMCF"
+                    V, M, T, N = varints(s, 24, 4)
+                    dprim = dgltf["meshes"][m]["primitives"][p]
+                    out = b"".join(float_data(dgltf, dbinc, t[sem]) for t in dprim["targets"])
+                    assert len(out) == 12 * V * T, (fname, sem)
+                    entry["streams"].append({
+                        "mesh": m, "primitive": p, "semantic": sem, "stream_bytes": len(s),
+                        "stream_sha256": sha(s), "vertices": V, "triangles": M, "targets": T, "basis_size": N,
+                        "strategy": s[7], "predictor": s[9], "draco_base": "KHR_draco_mesh_compression" in
+                        prim.get("extensions", {}), "decoded_sha256": sha(out)})
+        if not any(s["draco_base"] for s in entry["streams"]):
+            ref = os.path.join(tmp, fname + ".bin")
+            subprocess.check_call(["/usr/bin/python3", os.path.join(ROOT, "tools", "reference_decoder.py"), path,
+                                   "-o", ref], stdout=subprocess.DEVNULL)
+            pos = [s for s in entry["streams"] if s["semantic"] == "POSITION"]
+            assert len(pos) == 1 and sha(open(ref, "rb").read()) == pos[0]["decoded_sha256"], fname
+            entry["reference_decoder_agrees"] = True
+        manifest["files"].append(entry)
+        print(fname, os.path.getsize(path), "bytes,", len(entry["streams"]), "stream(s)")
+    with open(os.path.join(args.out, "manifest.json"), "w") as f:
+        json.dump(manifest, f, indent=1)
+        f.write("\n")
+
+
+if __name__ == "__main__":
+    main()
