@@ -148,6 +148,46 @@ TEST(Codec, MoreBitsMeansLessError) {
   }
 }
 
+// A mesh far from the origin that travels far: fine steps must not push the
+// average trajectory or the features out of their coded range.
+TEST(Codec, FineStepsOnLargeMotion) {
+  MorphPrimitive m = test::wave_grid(10, 30);
+  for (size_t v = 0; v < m.vertex_count; ++v) m.base[3 * v] += 1000.0f;
+  const uint32_t V = m.vertex_count, T = m.target_count();
+  for (uint32_t t = 0; t < T; ++t)
+    for (uint32_t v = 0; v < V; ++v) m.targets[(size_t(t) * V + v) * 3 + 2] += 25.0f * float(t) / float(T);
+  double last = 1e9;
+  for (double k : {6.0, 10.0, 14.0}) {
+    EncodeOptions o;
+    o.mode = RateMode::kFixed;
+    o.basis_size = 12;
+    o.quant_bits = k;
+    EncodeStats stats;
+    std::vector<uint8_t> stream;
+    ASSERT_TRUE(encode_morph(m, o, &stream, &stats).ok);
+    EXPECT_LT(stats.kg_error_pct, last) << "k=" << k;
+    last = stats.kg_error_pct;
+  }
+  EXPECT_LT(last, 0.01);
+  EncodeOptions o;
+  o.error_pct = 0.001;
+  std::vector<uint8_t> stream;
+  EncodeStats stats;
+  ASSERT_TRUE(encode_morph(m, o, &stream, &stats).ok);
+  EXPECT_LE(stats.kg_error_pct, 0.001);
+}
+
+TEST(Codec, UnreachableTargetIsReportedClearly) {
+  MorphPrimitive m = test::wave_grid(6, 8);
+  // Noise no PCA of 6 components per vertex can follow, at a tiny target.
+  for (size_t i = 0; i < m.targets.size(); ++i) m.targets[i] += 1e-3f * float((i * 2654435761u) % 1000) / 1000.0f;
+  EncodeOptions o;
+  o.error_pct = 1e-7;
+  std::vector<uint8_t> stream;
+  Status st = encode_morph(m, o, &stream, nullptr);
+  if (!st.ok) EXPECT_NE(st.message.find("error target"), std::string::npos) << st.message;
+}
+
 TEST(Codec, RejectsBadInput) {
   MorphPrimitive m = test::wave_grid(4, 5);
   std::vector<uint8_t> s;

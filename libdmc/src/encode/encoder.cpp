@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <mutex>
 #include <thread>
@@ -97,10 +98,13 @@ Status encode_exact(const Problem& pr, const Pca& pca, uint32_t n, int q8, const
   return Status::Ok();
 }
 
+// Finest quantisation the search considers: k = 20 bits per edge length.
+constexpr int kMaxQ8 = 20 * 256;
+
 // Coarsest step (smallest q8) whose estimated error meets the budget.
 int q8_for_budget(const Problem& pr, const Pca& pca, const std::vector<double>& coef, uint32_t ncoef,
                   uint32_t n, double budget_sq, double precision) {
-  int lo = -8 * 256, hi = 24 * 256;
+  int lo = -8 * 256, hi = kMaxQ8;
   if (estimate_err_sq(pr, pca, coef, ncoef, n, q_of(pr, hi), precision) > budget_sq) return hi;
   while (hi - lo > 4) {
     int mid = (lo + hi) / 2;
@@ -246,6 +250,17 @@ Status encode_morph(const MorphPrimitive& prim, const EncodeOptions& o, std::vec
     double budget_sq = std::pow(o.error_pct / 100.0, 2) * pr.denom_sq;
     if (pr.base_err_sq >= budget_sq)
       return Status::Error("error target is below the error of the base mesh alone");
+    {
+      uint32_t nmax = std::min<uint32_t>(uint32_t(pca.values.size()), 1024);
+      double floor_sq = pr.base_err_sq + pca.truncation_sq(nmax);
+      if (floor_sq >= budget_sq) {
+        char msg[200];
+        std::snprintf(msg, sizeof msg,
+                      "error target below what %u components can reach: truncation alone leaves %.5f%%", nmax,
+                      100.0 * std::sqrt(floor_sq / pr.denom_sq));
+        return Status::Error(msg);
+      }
+    }
     Choice c = search(pr, pca, o, budget_sq, &s.candidates_tried);
     s.seconds_search = seconds_since(t1);
     if (o.plan_only) {
@@ -265,13 +280,33 @@ Status encode_morph(const MorphPrimitive& prim, const EncodeOptions& o, std::vec
     // finer until the target holds, then coarser while it still holds.
     st = encode_exact(pr, pca, n, q8, o, &enc);
     if (!st.ok) return st;
-    int guard = 0;
-    while (enc.err_sq > budget_sq && guard++ < 64) {
-      q8 += 32;
+    // Finer steps help only down to the truncation error of this N: once a
+    // finer k stops paying, more components are needed instead.
+    const uint32_t n_limit = std::min<uint32_t>(uint32_t(pca.values.size()), 1024);
+    // Features must stay well inside the coded range: the largest
+    // coefficient is at most sqrt(lambda_0), so Q >= sqrt(lambda_0) / 2^22.
+    const double top = pca.values.empty() ? 0.0 : std::sqrt(pca.values[0]);
+    const int q_cap = top > 0 ? std::min(kMaxQ8, int(std::floor(256 * std::log2(pr.mean_edge * std::exp2(22.0) / top))))
+                              : kMaxQ8;
+    for (int guard = 0; enc.err_sq > budget_sq && guard < 64; ++guard) {
+      double before = enc.err_sq;
+      if (q8 + 32 <= q_cap) {
+        q8 += 32;
+        st = encode_exact(pr, pca, n, q8, o, &enc);
+        if (!st.ok) return st;
+        if (enc.err_sq <= budget_sq || enc.err_sq < 0.97 * before) continue;
+      }
+      if (n >= n_limit) break;
+      n = std::min(n_limit, n + std::max<uint32_t>(1, n / 8));
       st = encode_exact(pr, pca, n, q8, o, &enc);
       if (!st.ok) return st;
     }
-    if (enc.err_sq > budget_sq) return Status::Error("cannot reach the error target");
+    if (enc.err_sq > budget_sq) {
+      char msg[160];
+      std::snprintf(msg, sizeof msg, "cannot reach the error target: the best found is %.5f%% (N=%u)",
+                    pr.denom_sq > 0 ? 100.0 * std::sqrt(enc.err_sq / pr.denom_sq) : 0.0, n);
+      return Status::Error(msg);
+    }
     int lo = q8 - 256;  // may fail
     int hi = q8;        // holds
     Encoded trial;

@@ -19,7 +19,12 @@ std::vector<int32_t> fit_features(const double* disp, uint32_t V, uint32_t T,
   for (uint32_t r = 0; r < D; ++r)
     for (uint32_t j = 0; j < N; ++j) W(r, j) = basis.basis[size_t(r) * N + j];
   Eigen::MatrixXd G = W.transpose() * W;
-  Eigen::LDLT<Eigen::MatrixXd> gram(G);
+  // Components whose quantised basis vector is all zeros carry nothing; a
+  // tiny ridge keeps the system solvable and gives them zero coefficients.
+  Eigen::MatrixXd Gr = G;
+  double ridge = 1e-12 * std::max(G.diagonal().maxCoeff(), 1e-300);
+  for (uint32_t j = 0; j < N; ++j) Gr(j, j) += ridge;
+  Eigen::LDLT<Eigen::MatrixXd> gram(Gr);
   Eigen::MatrixXd Wt = W.transpose();
   if (gram_out) {
     gram_out->resize(size_t(N) * N);

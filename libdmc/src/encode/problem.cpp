@@ -126,7 +126,10 @@ double q_of(const Problem& pr, int q8) { return pr.mean_edge * std::exp2(-q8 / 2
 
 Steps steps_for(const Problem& pr, const Pca& pca, uint32_t n, double q, double precision) {
   Steps s;
-  s.average = std::max(1e-30, precision * q / std::sqrt(double(pr.V)));
+  // ... but never so fine that a value leaves the coded integer range.
+  double top = 0;
+  for (double m : pca.mean) top = std::max(top, std::fabs(m));
+  s.average = std::max({1e-30, precision * q / std::sqrt(double(pr.V)), top / std::exp2(22.0)});
   s.basis.resize(n);
   for (uint32_t j = 0; j < n; ++j) {
     double lambda = std::max(pca.values[j], 1e-300);

@@ -107,6 +107,7 @@ class FeatureEncoder {
 
   int32_t rdo_step(int32_t* c, uint32_t j, int32_t r, const IntModel& m, const BitModel& s) {
     const int32_t delta = r > 0 ? -1 : 1;
+    if (int64_t(c[j]) + delta > kMaxCodedMagnitude || int64_t(c[j]) + delta < -kMaxCodedMagnitude) return r;
     double added = gram_[size_t(j) * N_ + j] + 2 * delta * grad_[j];  // error of c_j + delta
     double saved = signed_cost(m, s, r, BitCost::cost_of) - signed_cost(m, s, r + delta, BitCost::cost_of);
     if (added >= lambda_ * gram_[size_t(j) * N_ + j] * saved) return r;
