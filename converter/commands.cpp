@@ -198,7 +198,7 @@ int run_info(const InfoArgs& a) {
                 {"basis", info.section_bytes[DMC_SECTION_BASIS]},
                 {"flags", info.section_bytes[DMC_SECTION_FLAGS]},
                 {"residuals", info.section_bytes[DMC_SECTION_RESIDUALS]}};
-    list.push_back({{"mesh", s.mesh}, {"primitive", s.primitive}, {"vertices", info.vertex_count},
+    list.push_back({{"mesh", s.mesh}, {"primitive", s.primitive}, {"semantic", s.semantic}, {"vertices", info.vertex_count},
                     {"frames", info.target_count + 1}, {"triangles", info.triangle_count},
                     {"basis_size", info.basis_size}, {"quant_bits", info.quant_bits},
                     {"strategy", strategy_name(info.strategy)}, {"cost", cost_name(info.cost)},
@@ -215,9 +215,10 @@ int run_info(const InfoArgs& a) {
               streams.size());
   for (const Json& p : list) {
     const Json& sec = p["section_bytes"];
-    std::printf("mesh %d primitive %d: V=%u F=%u N=%u k=%.2f %s/%s, %llu bytes: header %llu, "
+    std::printf("mesh %d primitive %d %s: V=%u F=%u N=%u k=%.2f %s/%s, %llu bytes: header %llu, "
                 "average %llu, basis %llu, flags %llu, residuals %llu\n",
-                p["mesh"].get<int>(), p["primitive"].get<int>(), p["vertices"].get<unsigned>(),
+                p["mesh"].get<int>(), p["primitive"].get<int>(), p["semantic"].get<std::string>().c_str(),
+                p["vertices"].get<unsigned>(),
                 p["frames"].get<unsigned>(), p["basis_size"].get<unsigned>(),
                 p["quant_bits"].get<double>(), p["strategy"].get<std::string>().c_str(),
                 p["cost"].get<std::string>().c_str(), (unsigned long long)p["stream_bytes"].get<uint64_t>(),

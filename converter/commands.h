@@ -37,6 +37,13 @@ struct CompareArgs {
 };
 int run_compare(const CompareArgs& a);
 
+struct BenchArgs {
+  std::string file, meshopt;
+  int runs = 20;
+  bool json = false;
+};
+int run_bench(const BenchArgs& a);
+
 struct InfoArgs {
   std::string file;
   bool json = false;

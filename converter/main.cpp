@@ -81,6 +81,15 @@ int main(int argc, char** argv) {
   i->add_option("file", inf.file, "a .glb with dmc streams")->required()->check(CLI::ExistingFile);
   i->add_flag("--json", inf.json, "print one JSON object");
 
+  dmc::cli::BenchArgs bench;
+  CLI::App* b = app.add_subcommand("bench", "time the decoder on the dmc streams of a file");
+  b->add_option("file", bench.file, "a .glb with dmc streams")->required()->check(CLI::ExistingFile);
+  b->add_option("--runs", bench.runs, "timed runs after a warm-up (default 20)")->check(CLI::Range(1, 100000));
+  b->add_option("--meshopt", bench.meshopt,
+                "also time meshopt decoding the target bufferViews of this gltfpack file, in the same process")
+      ->check(CLI::ExistingFile);
+  b->add_flag("--json", bench.json, "print one JSON object");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& ex) {
@@ -101,6 +110,7 @@ int main(int argc, char** argv) {
     if (*d) return dmc::cli::run_decode(dec);
     if (*c) return dmc::cli::run_compare(cmp);
     if (*i) return dmc::cli::run_info(inf);
+    if (*b) return dmc::cli::run_bench(bench);
   } catch (const std::exception& ex) {
     std::fprintf(stderr, "dmc: error: malformed input: %s\n", ex.what());
     return 1;

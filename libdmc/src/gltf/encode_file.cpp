@@ -375,6 +375,16 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
           st = encode_morph(mp, plan, &none, &ps);
           if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
           ds.position_bits = bits_for_step(position_range(base), base_step(ps, o.draco_step_scale));
+          // With few frames the base's own error (about V step^2 / 4) can
+          // take the whole budget: keep it within a third of it.
+          if (o.codec.mode == RateMode::kErrorTarget) {
+            double budget = std::pow(o.codec.error_pct / 100, 2) * frame_energy(mp);
+            while (ds.position_bits < 24) {
+              double step = position_range(base) / (std::exp2(ds.position_bits) - 1);
+              if (double(V) * step * step / 4 <= budget / 3) break;
+              ++ds.position_bits;
+            }
+          }
         } else {
           ds.position_bits = static_bits(base, o.codec.error_pct);
         }
