@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 
 PACKAGES=(build-essential cmake pkg-config
   libdraco-dev libtinygltf-dev libstb-dev libeigen3-dev libcli11-dev nlohmann-json3-dev
-  libgtest-dev googletest libbenchmark-dev libmeshoptimizer-dev)
+  libgtest-dev googletest libbenchmark-dev libmeshoptimizer-dev python3 python3-numpy)
 
 missing=()
 for p in "${PACKAGES[@]}"; do

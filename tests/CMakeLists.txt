@@ -21,3 +21,8 @@ target_compile_definitions(dmc_tests PRIVATE
 add_dependencies(dmc_tests dmc)
 gtest_discover_tests(dmc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 add_subdirectory(fuzz)
+
+add_test(NAME ReferenceDecoder.MatchesBitForBit
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reference_decoder_test.sh $<TARGET_FILE:dmc>
+                 ${CMAKE_SOURCE_DIR}/samples ${CMAKE_SOURCE_DIR}/tools)
+set_tests_properties(ReferenceDecoder.MatchesBitForBit PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
