@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,11 @@ struct MorphPrimitive {
 
 enum class RateMode { kErrorTarget, kFixed };
 
+// The PCA and the rate choice of one encode, reusable by a second encode of
+// the same animation whose base differs only by a little quantisation (the
+// Draco path encodes once to choose Draco's precision, then for real).
+struct EncodePlan;
+
 struct EncodeOptions {
   RateMode mode = RateMode::kErrorTarget;
   double error_pct = 0.05;   // KG error target (Eq. 16), percent
@@ -57,6 +63,8 @@ struct EncodeOptions {
   int threads = 0;  // 0: all cores
   // Run the rate search only and report its choice (no stream is written).
   bool plan_only = false;
+  // Start from this plan instead of a fresh PCA and search (same V and T).
+  std::shared_ptr<const EncodePlan> reuse_plan;
 };
 
 struct EncodeStats {
@@ -68,7 +76,8 @@ struct EncodeStats {
   uint64_t section_bytes[DMC_SECTION_COUNT] = {0, 0, 0, 0, 0};
   uint64_t stream_bytes = 0;
   double seconds_pca = 0, seconds_search = 0, seconds_final = 0;
-  uint32_t candidates_tried = 0;
+  uint32_t candidates_tried = 0, exact_encodes = 0;
+  std::shared_ptr<const EncodePlan> plan;  // for EncodeOptions::reuse_plan
 };
 
 // Encodes |prim|. On success |stream| holds a complete dmc stream that

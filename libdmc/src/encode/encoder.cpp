@@ -178,6 +178,103 @@ Choice search(const Problem& pr, const Pca& pca, const EncodeOptions& o, double 
 
 }  // namespace
 
+struct EncodePlan {
+  uint32_t V, T, n;
+  int q8;
+  Pca pca;
+};
+
+namespace {
+
+// The plan's eigen-trajectories with this problem's own average: the bases
+// differ by a quantisation noise far below the feature step.
+Pca reuse_pca(const EncodePlan& plan, const Problem& pr) {
+  Pca pca = plan.pca;
+  const uint32_t D = 3 * pr.T;
+  std::fill(pca.mean.begin(), pca.mean.end(), 0.0);
+  for (uint32_t t = 0; t < pr.T; ++t)
+    for (uint32_t v = 0; v < pr.V; ++v)
+      for (uint32_t a = 0; a < 3; ++a) pca.mean[3 * t + a] += pr.disp[(size_t(t) * pr.V + v) * 3 + a];
+  for (uint32_t r = 0; r < D; ++r) pca.mean[r] /= pr.V;
+  return pca;
+}
+
+// Settles k (and N if need be) on the exact decoded error. The error above
+// what quantisation cannot remove (base, truncation) scales as Q^2, so each
+// step aims at the budget on that model; the smallest stream that meets the
+// budget wins.
+Status refine(const Problem& pr, const Pca& pca, const EncodeOptions& o, double budget_sq, uint32_t* n_io, int* q8_io,
+              Encoded* best, uint32_t* exact) {
+  uint32_t n = *n_io;
+  int q8 = *q8_io;
+  const uint32_t n_limit = std::min<uint32_t>(uint32_t(pca.values.size()), 1024);
+  // Features must stay well inside the coded range: the largest
+  // coefficient is at most sqrt(lambda_0), so Q >= sqrt(lambda_0) / 2^22.
+  const double top = pca.values.empty() ? 0.0 : std::sqrt(pca.values[0]);
+  const int q_cap =
+      top > 0 ? std::min(kMaxQ8, int(std::floor(256 * std::log2(pr.mean_edge * std::exp2(22.0) / top)))) : kMaxQ8;
+  bool have = false;
+  Encoded enc;
+  auto consider = [&](uint32_t nn, int qq) -> Status {
+    Status st = encode_exact(pr, pca, nn, qq, o, &enc);
+    ++*exact;
+    if (!st.ok) return st;
+    if (enc.err_sq <= budget_sq && (!have || enc.stream.size() < best->stream.size())) {
+      *best = enc;
+      *n_io = nn;
+      *q8_io = qq;
+      have = true;
+    }
+    return Status::Ok();
+  };
+  Status st = consider(n, q8);
+  if (!st.ok) return st;
+  for (int it = 0; it < 6; ++it) {
+    double floor_sq = pr.base_err_sq + pca.truncation_sq(n);
+    double quant = enc.err_sq - floor_sq, goal = 0.995 * budget_sq - floor_sq;
+    bool close = enc.err_sq <= budget_sq && enc.err_sq >= 0.97 * budget_sq;
+    if (close) break;
+    if (goal <= 0.02 * budget_sq) {  // this N cannot get there: more components
+      if (n >= n_limit) break;
+      n = std::min(n_limit, n + std::max<uint32_t>(1, n / 8));
+      st = consider(n, q8);
+      if (!st.ok) return st;
+      continue;
+    }
+    int step = quant > 0 ? int(std::lround(128 * std::log2(quant / goal))) : -256;
+    step = std::max(-256, std::min(512, step));
+    if (step == 0) step = enc.err_sq > budget_sq ? 4 : -4;
+    int next = std::min(q_cap, q8 + step);
+    if (next == q8) break;
+    q8 = next;
+    st = consider(n, q8);
+    if (!st.ok) return st;
+  }
+  // The model failed (for example a noise floor): walk finer, then grow N.
+  for (int guard = 0; !have && guard < 64; ++guard) {
+    double before = enc.err_sq;
+    if (q8 + 32 <= q_cap) {
+      q8 += 32;
+      st = consider(n, q8);
+      if (!st.ok) return st;
+      if (have || enc.err_sq < 0.97 * before) continue;
+    }
+    if (n >= n_limit) break;
+    n = std::min(n_limit, n + std::max<uint32_t>(1, n / 8));
+    st = consider(n, q8);
+    if (!st.ok) return st;
+  }
+  if (!have) {
+    char msg[160];
+    std::snprintf(msg, sizeof msg, "cannot reach the error target: the best found is %.5f%% (N=%u)",
+                  pr.denom_sq > 0 ? 100.0 * std::sqrt(enc.err_sq / pr.denom_sq) : 0.0, n);
+    return Status::Error(msg);
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 double FrameError::kg_pct() const {
   return energy_sq > 0 ? 100.0 * std::sqrt(err_sq / energy_sq) : (err_sq > 0 ? 100.0 : 0.0);
 }
@@ -225,7 +322,9 @@ Status encode_morph(const MorphPrimitive& prim, const EncodeOptions& o, std::vec
   auto t0 = Clock::now();
   Problem pr;
   set_up(prim, threads, &pr);
-  Pca pca = compute_pca(pr.disp.data(), pr.V, pr.T, threads);
+  const bool reused = o.reuse_plan && o.reuse_plan->V == pr.V && o.reuse_plan->T == pr.T &&
+                      o.mode == RateMode::kErrorTarget;
+  Pca pca = reused ? reuse_pca(*o.reuse_plan, pr) : compute_pca(pr.disp.data(), pr.V, pr.T, threads);
   EncodeStats s;
   s.seconds_pca = seconds_since(t0);
   auto t1 = Clock::now();
@@ -261,7 +360,13 @@ Status encode_morph(const MorphPrimitive& prim, const EncodeOptions& o, std::vec
         return Status::Error(msg);
       }
     }
-    Choice c = search(pr, pca, o, budget_sq, &s.candidates_tried);
+    Choice c;
+    if (reused) {
+      c.n = o.reuse_plan->n;
+      c.q8 = o.reuse_plan->q8;
+    } else {
+      c = search(pr, pca, o, budget_sq, &s.candidates_tried);
+    }
     s.seconds_search = seconds_since(t1);
     if (o.plan_only) {
       s.vertex_count = pr.V;
@@ -269,6 +374,7 @@ Status encode_morph(const MorphPrimitive& prim, const EncodeOptions& o, std::vec
       s.basis_size = c.n;
       s.quant_bits = c.q8 / 256.0;
       s.quant_step = q_of(pr, c.q8);
+      s.plan = std::make_shared<const EncodePlan>(EncodePlan{pr.V, pr.T, c.n, c.q8, std::move(pca)});
       stream->clear();
       if (stats) *stats = s;
       return Status::Ok();
@@ -276,54 +382,8 @@ Status encode_morph(const MorphPrimitive& prim, const EncodeOptions& o, std::vec
     auto t2 = Clock::now();
     n = c.n;
     q8 = c.q8;
-    // The estimate is conservative; settle k on the exact decoded error:
-    // finer until the target holds, then coarser while it still holds.
-    st = encode_exact(pr, pca, n, q8, o, &enc);
+    st = refine(pr, pca, o, budget_sq, &n, &q8, &enc, &s.exact_encodes);
     if (!st.ok) return st;
-    // Finer steps help only down to the truncation error of this N: once a
-    // finer k stops paying, more components are needed instead.
-    const uint32_t n_limit = std::min<uint32_t>(uint32_t(pca.values.size()), 1024);
-    // Features must stay well inside the coded range: the largest
-    // coefficient is at most sqrt(lambda_0), so Q >= sqrt(lambda_0) / 2^22.
-    const double top = pca.values.empty() ? 0.0 : std::sqrt(pca.values[0]);
-    const int q_cap = top > 0 ? std::min(kMaxQ8, int(std::floor(256 * std::log2(pr.mean_edge * std::exp2(22.0) / top))))
-                              : kMaxQ8;
-    for (int guard = 0; enc.err_sq > budget_sq && guard < 64; ++guard) {
-      double before = enc.err_sq;
-      if (q8 + 32 <= q_cap) {
-        q8 += 32;
-        st = encode_exact(pr, pca, n, q8, o, &enc);
-        if (!st.ok) return st;
-        if (enc.err_sq <= budget_sq || enc.err_sq < 0.97 * before) continue;
-      }
-      if (n >= n_limit) break;
-      n = std::min(n_limit, n + std::max<uint32_t>(1, n / 8));
-      st = encode_exact(pr, pca, n, q8, o, &enc);
-      if (!st.ok) return st;
-    }
-    if (enc.err_sq > budget_sq) {
-      char msg[160];
-      std::snprintf(msg, sizeof msg, "cannot reach the error target: the best found is %.5f%% (N=%u)",
-                    pr.denom_sq > 0 ? 100.0 * std::sqrt(enc.err_sq / pr.denom_sq) : 0.0, n);
-      return Status::Error(msg);
-    }
-    int lo = q8 - 256;  // may fail
-    int hi = q8;        // holds
-    Encoded trial;
-    for (int i = 0; i < 7 && hi - lo > 2; ++i) {
-      int mid = (lo + hi) / 2;
-      st = encode_exact(pr, pca, n, mid, o, &trial);
-      if (!st.ok) return st;
-      if (trial.err_sq <= budget_sq) {
-        hi = mid;
-        if (trial.stream.size() <= enc.stream.size()) {
-          enc = std::move(trial);
-          q8 = mid;
-        }
-      } else {
-        lo = mid;
-      }
-    }
     s.seconds_final = seconds_since(t2);
   }
 

@@ -364,16 +364,18 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
     if (morph && V == 0) return Status::Error(where(m, p) + ": primitive has no vertices");
 
     BaseMesh decoded_base_mesh;
+    std::shared_ptr<const EncodePlan> plan;
     if (draco) {
       DracoSettings ds = o.draco;
       if (ds.position_bits <= 0) {
         if (morph) {
-          EncodeOptions plan = o.codec;
-          plan.plan_only = true;
+          EncodeOptions plan_options = o.codec;
+          plan_options.plan_only = true;
           std::vector<uint8_t> none;
           EncodeStats ps;
-          st = encode_morph(mp, plan, &none, &ps);
+          st = encode_morph(mp, plan_options, &none, &ps);
           if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
+          plan = ps.plan;
           ds.position_bits = bits_for_step(position_range(base), base_step(ps, o.draco_step_scale));
           // With few frames the base's own error (about V step^2 / 4) can
           // take the whole budget: keep it within a third of it.
@@ -433,7 +435,9 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
 
     std::vector<uint8_t> stream;
     std::vector<float> decoded;
-    st = encode_attribute(mp, o.codec, &stream, &rep.stats, &decoded);
+    EncodeOptions final_options = o.codec;
+    final_options.reuse_plan = plan;
+    st = encode_attribute(mp, final_options, &stream, &rep.stats, &decoded);
     if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
     ext["bufferView"] = add_buffer_view(doc, stream);
     place_targets("POSITION", decoded, o.fallback);
