@@ -1,7 +1,14 @@
 #include "commands.h"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <map>
+#include <mutex>
+#include <thread>
 #include <nlohmann/json.hpp>
 
 #include "dmc/dmc_encode.h"
@@ -36,6 +43,137 @@ uint64_t vertex_frames(const std::vector<gltf::MorphFrames>& frames) {
 
 }  // namespace
 
+namespace {
+
+// A percentage line on the terminal for work that takes more than a second;
+// silent when stderr is not a terminal or when asked to be quiet.
+class ProgressLine {
+ public:
+  explicit ProgressLine(bool enabled) : enabled_(enabled && isatty(2)), start_(Clock::now()) {}
+  ~ProgressLine() { finish(); }
+  void update(const std::string& label, double fraction) {
+    if (!enabled_) return;
+    std::lock_guard<std::mutex> lock(mu_);
+    auto now = Clock::now();
+    if (now - start_ < std::chrono::seconds(1) || now - last_ < std::chrono::milliseconds(100)) return;
+    last_ = now;
+    std::fprintf(stderr, "\r%s %3d%%  ", label.c_str(), int(std::min(1.0, std::max(0.0, fraction)) * 100));
+    std::fflush(stderr);
+    shown_ = true;
+  }
+  void finish() {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (shown_) std::fprintf(stderr, "\r\033[K");
+    shown_ = false;
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  bool enabled_, shown_ = false;
+  Clock::time_point start_, last_;
+  std::mutex mu_;
+};
+
+struct FileResult {
+  std::string input, output;
+  Status status;
+  uint64_t in_bytes = 0, out_bytes = 0;
+  double bpfv = 0;
+  gltf::EncodeReport report;
+};
+
+FileResult encode_file(const std::string& input, const std::string& output, gltf::FileOptions fo) {
+  FileResult r;
+  r.input = input;
+  r.output = output;
+  gltf::Document doc;
+  r.status = gltf::load_document(input, &doc);
+  if (!r.status.ok) return r;
+  r.in_bytes = doc.file_bytes;
+  r.status = gltf::encode_document(&doc, fo, &r.report);
+  if (!r.status.ok) {
+    r.status.message = input + ": " + r.status.message;
+    return r;
+  }
+  std::vector<uint8_t> bytes;
+  bool glb = output.size() < 5 || output.substr(output.size() - 5) != ".gltf";
+  r.status = gltf::serialise_document(doc, glb, &bytes);
+  if (r.status.ok) r.status = gltf::write_file_atomic(output, bytes);
+  r.out_bytes = bytes.size();
+  uint64_t vf = 0;
+  for (const auto& p : r.report.primitives) vf += uint64_t(p.stats.vertex_count) * (p.stats.target_count + 1);
+  r.bpfv = vf ? 8.0 * double(bytes.size()) / double(vf) : 0.0;
+  return r;
+}
+
+Json result_json(const FileResult& r) {
+  auto sections = [](const EncodeStats& s) {
+    return Json{{"header", s.section_bytes[0]}, {"average", s.section_bytes[1]}, {"basis", s.section_bytes[2]},
+                {"flags", s.section_bytes[3]}, {"residuals", s.section_bytes[4]}};
+  };
+  Json j = {{"input", r.input}, {"output", r.output}};
+  if (!r.status.ok) {
+    j["error"] = r.status.message;
+    return j;
+  }
+  j["input_bytes"] = r.in_bytes;
+  j["bytes"] = r.out_bytes;
+  j["bpfv"] = r.bpfv;
+  j["primitives"] = Json::array();
+  for (const auto& p : r.report.primitives) {
+    const EncodeStats& s = p.stats;
+    Json e = {{"mesh", p.mesh}, {"primitive", p.primitive}, {"draco_bytes", p.draco_bytes},
+              {"draco_position_bits", p.draco_position_bits}};
+    if (s.vertex_count) {
+      e.update({{"vertices", s.vertex_count}, {"frames", s.target_count + 1}, {"basis_size", s.basis_size},
+                {"quant_bits", s.quant_bits}, {"quant_step", s.quant_step}, {"kg_error_pct", s.kg_error_pct},
+                {"max_error", s.max_error}, {"stream_bytes", s.stream_bytes}, {"section_bytes", sections(s)},
+                {"exact_encodes", s.exact_encodes},
+                {"seconds", {{"pca", s.seconds_pca}, {"search", s.seconds_search}, {"final", s.seconds_final}}}});
+    }
+    for (const auto& x : p.extra)
+      e["streams"][x.first] = {{"stream_bytes", x.second.stream_bytes}, {"kg_error_pct", x.second.kg_error_pct},
+                               {"basis_size", x.second.basis_size}};
+    j["primitives"].push_back(e);
+  }
+  j["notes"] = r.report.notes;
+  j["animation_bytes_saved"] = r.report.animation_bytes_saved;
+  return j;
+}
+
+void print_result(const FileResult& r) {
+  for (const auto& p : r.report.primitives) {
+    const EncodeStats& s = p.stats;
+    if (!s.vertex_count) {
+      std::printf("mesh %d primitive %d: base mesh Draco-compressed (%d-bit positions, %llu bytes)\n", p.mesh,
+                  p.primitive, p.draco_position_bits, (unsigned long long)p.draco_bytes);
+      continue;
+    }
+    std::printf("mesh %d primitive %d: %u vertices, %u frames, N=%u k=%.2f: KG error %.4f%%, "
+                "max error %.4g, stream %llu bytes",
+                p.mesh, p.primitive, s.vertex_count, s.target_count + 1, s.basis_size, s.quant_bits, s.kg_error_pct,
+                s.max_error, (unsigned long long)s.stream_bytes);
+    if (p.draco_bytes)
+      std::printf(", Draco base %llu bytes (%d-bit positions)", (unsigned long long)p.draco_bytes,
+                  p.draco_position_bits);
+    std::printf("\n");
+  }
+  for (const auto& n : r.report.notes) std::printf("note: %s\n", n.c_str());
+  if (r.report.primitives.empty()) std::printf("note: no primitive has POSITION morph targets\n");
+  std::printf("%s: %llu -> %llu bytes (%.1fx), %.3f bpfv\n", r.output.c_str(), (unsigned long long)r.in_bytes,
+              (unsigned long long)r.out_bytes, r.out_bytes ? double(r.in_bytes) / double(r.out_bytes) : 0.0, r.bpfv);
+}
+
+std::string output_in_dir(const std::string& dir, const std::string& input) {
+  size_t slash = input.find_last_of('/');
+  std::string name = slash == std::string::npos ? input : input.substr(slash + 1);
+  size_t dot = name.find_last_of('.');
+  if (dot != std::string::npos) name = name.substr(0, dot);
+  return (dir.empty() || dir.back() == '/' ? dir : dir + "/") + name + ".glb";
+}
+
+}  // namespace
+
 int run_encode(const EncodeArgs& a) {
   gltf::FileOptions fo;
   EncodeOptions& o = fo.codec;
@@ -53,7 +191,6 @@ int run_encode(const EncodeArgs& a) {
   o.predictor = a.predictor == "parallelogram" ? 0 : 1;
   o.basis_precision = a.basis_precision;
   o.rdo = a.rdo;
-  o.threads = a.threads;
   fo.base = a.base == "raw" ? gltf::BaseMode::kRaw : gltf::BaseMode::kDraco;
   fo.draco_all = a.draco_all;
   fo.fallback = a.fallback;
@@ -65,77 +202,75 @@ int run_encode(const EncodeArgs& a) {
   fo.draco.position_bits = a.draco_position_bits;
   if (!(a.normal_error > 0)) return fail("--normal-error must be a positive percentage");
 
-  gltf::Document doc;
-  Status st = gltf::load_document(a.input, &doc);
-  if (!st.ok) return fail(st.message);
-  uint64_t in_bytes = doc.file_bytes;
-  gltf::EncodeReport report;
-  st = gltf::encode_document(&doc, fo, &report);
-  if (!st.ok) return fail(a.input + ": " + st.message);
-  std::vector<uint8_t> bytes;
-  bool glb = a.output.size() < 5 || a.output.substr(a.output.size() - 5) != ".gltf";
-  st = gltf::serialise_document(doc, glb, &bytes);
-  if (!st.ok) return fail(st.message);
-  st = gltf::write_file_atomic(a.output, bytes);
-  if (!st.ok) return fail(st.message);
-
-  uint64_t vf = 0;
-  for (const auto& p : report.primitives) vf += uint64_t(p.stats.vertex_count) * (p.stats.target_count + 1);
-  double bpfv = vf ? 8.0 * double(bytes.size()) / double(vf) : 0.0;
-  auto sections = [](const EncodeStats& s) {
-    return Json{{"header", s.section_bytes[0]}, {"average", s.section_bytes[1]}, {"basis", s.section_bytes[2]},
-                {"flags", s.section_bytes[3]}, {"residuals", s.section_bytes[4]}};
-  };
-  if (a.json) {
-    Json j;
-    j["input"] = a.input;
-    j["output"] = a.output;
-    j["input_bytes"] = in_bytes;
-    j["bytes"] = bytes.size();
-    j["bpfv"] = bpfv;
-    j["primitives"] = Json::array();
-    for (const auto& p : report.primitives) {
-      const EncodeStats& s = p.stats;
-      Json e = {{"mesh", p.mesh}, {"primitive", p.primitive}, {"draco_bytes", p.draco_bytes},
-                {"draco_position_bits", p.draco_position_bits}};
-      if (s.vertex_count) {
-        e.update({{"vertices", s.vertex_count}, {"frames", s.target_count + 1}, {"basis_size", s.basis_size},
-                  {"quant_bits", s.quant_bits}, {"quant_step", s.quant_step}, {"kg_error_pct", s.kg_error_pct},
-                  {"max_error", s.max_error}, {"stream_bytes", s.stream_bytes}, {"section_bytes", sections(s)},
-                  {"seconds", {{"pca", s.seconds_pca}, {"search", s.seconds_search}, {"final", s.seconds_final}}}});
-      }
-      for (const auto& x : p.extra)
-        e["streams"][x.first] = {{"stream_bytes", x.second.stream_bytes}, {"kg_error_pct", x.second.kg_error_pct},
-                                 {"basis_size", x.second.basis_size}};
-      j["primitives"].push_back(e);
-    }
-    j["notes"] = report.notes;
-    j["animation_bytes_saved"] = report.animation_bytes_saved;
-    std::printf("%s\n", j.dump().c_str());
-  } else if (!a.quiet) {
-    for (const auto& p : report.primitives) {
-      const EncodeStats& s = p.stats;
-      if (!s.vertex_count) {
-        std::printf("mesh %d primitive %d: base mesh Draco-compressed (%d-bit positions, %llu bytes)\n", p.mesh,
-                    p.primitive, p.draco_position_bits, (unsigned long long)p.draco_bytes);
-        continue;
-      }
-      std::printf("mesh %d primitive %d: %u vertices, %u frames, N=%u k=%.2f: KG error %.4f%%, "
-                  "max error %.4g, stream %llu bytes",
-                  p.mesh, p.primitive, s.vertex_count, s.target_count + 1, s.basis_size, s.quant_bits,
-                  s.kg_error_pct, s.max_error, (unsigned long long)s.stream_bytes);
-      if (p.draco_bytes)
-        std::printf(", Draco base %llu bytes (%d-bit positions)", (unsigned long long)p.draco_bytes,
-                    p.draco_position_bits);
-      std::printf("\n");
-    }
-    for (const auto& n : report.notes) std::printf("note: %s\n", n.c_str());
-    if (report.primitives.empty()) std::printf("note: no primitive has POSITION morph targets\n");
-    std::printf("%s: %llu -> %llu bytes (%.1fx), %.3f bpfv\n", a.output.c_str(),
-                (unsigned long long)in_bytes, (unsigned long long)bytes.size(),
-                bytes.empty() ? 0.0 : double(in_bytes) / double(bytes.size()), bpfv);
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const size_t files = a.inputs.size();
+  const unsigned workers = unsigned(std::min<size_t>(files, a.threads > 0 ? size_t(a.threads) : cores));
+  o.threads = a.threads > 0 ? std::max(1, a.threads / int(workers)) : std::max(1, int(cores / workers));
+  if (!a.out_dir.empty()) {
+    struct stat sb;
+    if (stat(a.out_dir.c_str(), &sb) != 0 || !S_ISDIR(sb.st_mode)) return fail("--out-dir " + a.out_dir + " is not a directory");
   }
-  return 0;
+
+  ProgressLine progress(!a.quiet && !a.json);
+  std::mutex mu;
+  std::vector<FileResult> results(files);
+  std::vector<double> fraction(files, 0.0);
+  size_t next = 0, finished = 0;
+  auto worker = [&] {
+    for (;;) {
+      size_t i;
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        if (next >= files) return;
+        i = next++;
+      }
+      gltf::FileOptions mine = fo;
+      mine.progress = [&, i](double f) {
+        double total;
+        {
+          std::lock_guard<std::mutex> lock(mu);
+          fraction[i] = f;
+          total = 0;
+          for (double x : fraction) total += x;
+        }
+        progress.update(files == 1 ? "encoding " + a.inputs[0]
+                                   : "encoding " + std::to_string(finished) + "/" + std::to_string(files) + " files",
+                        total / double(files));
+      };
+      std::string out = a.out_dir.empty() ? a.output : output_in_dir(a.out_dir, a.inputs[i]);
+      FileResult r = out == a.inputs[i] ? FileResult{a.inputs[i], out, Status::Error("output would overwrite the input")}
+                                        : encode_file(a.inputs[i], out, mine);
+      std::lock_guard<std::mutex> lock(mu);
+      fraction[i] = 1.0;
+      ++finished;
+      results[i] = std::move(r);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned w = 0; w < workers; ++w) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  progress.finish();
+
+  int failed = 0;
+  for (const FileResult& r : results)
+    if (!r.status.ok) {
+      ++failed;
+      std::fprintf(stderr, "dmc: error: %s\n", r.status.message.c_str());
+    }
+  if (a.json) {
+    if (files == 1 && a.out_dir.empty()) {
+      if (results[0].status.ok) std::printf("%s\n", result_json(results[0]).dump().c_str());
+    } else {
+      Json all = Json::array();
+      for (const FileResult& r : results) all.push_back(result_json(r));
+      std::printf("%s\n", all.dump().c_str());
+    }
+  } else if (!a.quiet) {
+    for (const FileResult& r : results)
+      if (r.status.ok) print_result(r);
+    if (files > 1) std::printf("%zu of %zu files converted\n", files - size_t(failed), files);
+  }
+  return failed ? 1 : 0;
 }
 
 int run_decode(const DecodeArgs& a) {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "dmc/dmc_decode.h"
 
@@ -9,7 +10,8 @@ namespace dmc {
 namespace cli {
 
 struct EncodeArgs {
-  std::string input, output;
+  std::vector<std::string> inputs;
+  std::string output, out_dir;
   double error_pct = 0.05;
   double bits = 0;
   unsigned basis = 0;

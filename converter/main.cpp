@@ -24,8 +24,11 @@ int main(int argc, char** argv) {
 
   dmc::cli::EncodeArgs enc;
   CLI::App* e = app.add_subcommand("encode", "compress the morph targets of a glTF/GLB file");
-  e->add_option("input", enc.input, "input .glb or .gltf")->required()->check(CLI::ExistingFile);
-  e->add_option("-o,--output", enc.output, "output .glb")->required();
+  e->add_option("inputs", enc.inputs, "input .glb or .gltf files")->required()->check(CLI::ExistingFile);
+  CLI::Option* out_opt = e->add_option("-o,--output", enc.output, "output .glb (one input)");
+  CLI::Option* dir_opt =
+      e->add_option("--out-dir", enc.out_dir, "directory for the outputs of several inputs, converted in parallel");
+  out_opt->excludes(dir_opt);
   CLI::Option* err_opt =
       e->add_option("--error", enc.error_pct, "KG error target in percent (default 0.05)");
   CLI::Option* bits_opt = e->add_option("--bits", enc.bits, "quantisation k: Q = E(l) / 2^k");
@@ -100,6 +103,14 @@ int main(int argc, char** argv) {
     return app.exit(ex);
   } catch (const CLI::ParseError& ex) {
     std::fprintf(stderr, "dmc: %s (see dmc --help)\n", ex.what());
+    return 2;
+  }
+  if (*e && !out_opt->count() && !dir_opt->count()) {
+    std::fprintf(stderr, "dmc: encode needs -o OUTPUT or --out-dir DIR (see dmc --help)\n");
+    return 2;
+  }
+  if (*e && out_opt->count() && enc.inputs.size() > 1) {
+    std::fprintf(stderr, "dmc: -o takes one input; use --out-dir DIR for several (see dmc --help)\n");
     return 2;
   }
   enc.error_given = err_opt->count() > 0;

@@ -190,6 +190,29 @@ TEST(Cli, FixedParametersAndStrategies) {
   EXPECT_EQ(p["cost"], "length");
 }
 
+TEST(Cli, SeveralInputsConvertInParallel) {
+  TempDir dir;
+  {
+    std::FILE* f = std::fopen(dir.file("broken.glb").c_str(), "wb");
+    std::fputs("glTF?", f);
+    std::fclose(f);
+  }
+  fs::create_directory(dir.path / "out");
+  std::string out;
+  int rc = run("encode " + sample("wave-sheet.glb") + " " + dir.file("broken.glb") + " " + sample("blob-moon.glb") +
+                   " --out-dir " + dir.file("out") + " --error 0.1 --json",
+               &out);
+  EXPECT_EQ(rc, 1);  // one input failed...
+  Json j = Json::parse(out);
+  ASSERT_EQ(j.size(), 3u);
+  EXPECT_TRUE(j[1].contains("error"));
+  EXPECT_TRUE(fs::exists(dir.path / "out" / "wave-sheet.glb"));  // ...the others were converted
+  EXPECT_TRUE(fs::exists(dir.path / "out" / "blob-moon.glb"));
+  EXPECT_FALSE(fs::exists(dir.path / "out" / "broken.glb"));
+  EXPECT_EQ(size_t(std::distance(fs::directory_iterator(dir.path / "out"), fs::directory_iterator())), 2u);
+  EXPECT_EQ(run("encode " + sample("wave-sheet.glb") + " " + sample("blob-moon.glb") + " -o " + dir.file("x.glb")), 2);
+}
+
 TEST(Cli, FailuresExitNonZeroAndLeaveNothing) {
   TempDir dir;
   std::string out = dir.file("out.glb");

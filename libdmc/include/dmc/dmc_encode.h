@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -65,6 +66,8 @@ struct EncodeOptions {
   bool plan_only = false;
   // Start from this plan instead of a fresh PCA and search (same V and T).
   std::shared_ptr<const EncodePlan> reuse_plan;
+  // Called from the encoding thread with the fraction done, 0 to 1.
+  std::function<void(double)> progress;
 };
 
 struct EncodeStats {

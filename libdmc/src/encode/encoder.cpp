@@ -324,7 +324,11 @@ Status encode_morph(const MorphPrimitive& prim, const EncodeOptions& o, std::vec
   set_up(prim, threads, &pr);
   const bool reused = o.reuse_plan && o.reuse_plan->V == pr.V && o.reuse_plan->T == pr.T &&
                       o.mode == RateMode::kErrorTarget;
+  auto report = [&](double f) {
+    if (o.progress) o.progress(f);
+  };
   Pca pca = reused ? reuse_pca(*o.reuse_plan, pr) : compute_pca(pr.disp.data(), pr.V, pr.T, threads);
+  report(0.3);
   EncodeStats s;
   s.seconds_pca = seconds_since(t0);
   auto t1 = Clock::now();
@@ -367,6 +371,7 @@ Status encode_morph(const MorphPrimitive& prim, const EncodeOptions& o, std::vec
     } else {
       c = search(pr, pca, o, budget_sq, &s.candidates_tried);
     }
+    report(0.6);
     s.seconds_search = seconds_since(t1);
     if (o.plan_only) {
       s.vertex_count = pr.V;
@@ -387,6 +392,7 @@ Status encode_morph(const MorphPrimitive& prim, const EncodeOptions& o, std::vec
     s.seconds_final = seconds_since(t2);
   }
 
+  report(1.0);
   StreamHeader h;
   dmc_limits lim;
   dmc_default_limits(&lim);

@@ -327,6 +327,20 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
   });
   if (!st.ok) return st;
 
+  // Progress: each primitive's share is its vertex-frames; within it the
+  // plan (Draco path) and the final encode take halves.
+  double total_work = 0, done_work = 0;
+  for (auto [m, p] : todo) {
+    const Json& prim = doc->json["meshes"][size_t(m)]["primitives"][size_t(p)];
+    AccessorInfo info;
+    if (accessor_info(*doc, member(prim, "attributes").value("POSITION", -1), &info).ok)
+      total_work += double(info.count) * double(member(prim, "targets").size() + 1);
+  }
+  auto progress_in = [&](double share, double lo, double hi) {
+    return [&o, &done_work, &total_work, share, lo, hi](double f) {
+      if (o.progress && total_work > 0) o.progress((done_work + share * (lo + (hi - lo) * f)) / total_work);
+    };
+  };
   bool any_dmc = false;
   struct Compact {
     int mesh, prim;
@@ -356,6 +370,7 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
     PrimitiveReport rep;
     rep.mesh = m;
     rep.primitive = p;
+    const double share = double(V) * double(member(prim, "targets").size() + 1);
     MorphPrimitive mp;
     mp.vertex_count = V;
     mp.indices = base.triangles;
@@ -371,6 +386,7 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
         if (morph) {
           EncodeOptions plan_options = o.codec;
           plan_options.plan_only = true;
+          plan_options.progress = progress_in(share, 0.0, 0.5);
           std::vector<uint8_t> none;
           EncodeStats ps;
           st = encode_morph(mp, plan_options, &none, &ps);
@@ -437,6 +453,7 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
     std::vector<float> decoded;
     EncodeOptions final_options = o.codec;
     final_options.reuse_plan = plan;
+    final_options.progress = progress_in(share, plan ? 0.5 : 0.0, 1.0);
     st = encode_attribute(mp, final_options, &stream, &rep.stats, &decoded);
     if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
     ext["bufferView"] = add_buffer_view(doc, stream);
@@ -475,6 +492,7 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
       }
     }
     prim["extensions"][kExtension] = ext;
+    done_work += share;
     if (o.compact_accessors && !o.fallback) {
       std::vector<std::string> sems = {"POSITION"};
       if (ext.contains("attributes"))

@@ -29,6 +29,7 @@ struct FileOptions {
   double normal_error_pct = 1.0;  // error target of target NORMAL/TANGENT streams
   DracoSettings draco;            // position_bits 0: chosen from the error target
   double draco_step_scale = 1.0;  // scales the balanced Draco position step
+  std::function<void(double)> progress;  // fraction of the document done
 };
 
 struct PrimitiveReport {
