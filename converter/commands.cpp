@@ -333,7 +333,7 @@ int run_info(const InfoArgs& a) {
                 {"basis", info.section_bytes[DMC_SECTION_BASIS]},
                 {"flags", info.section_bytes[DMC_SECTION_FLAGS]},
                 {"residuals", info.section_bytes[DMC_SECTION_RESIDUALS]}};
-    list.push_back({{"mesh", s.mesh}, {"primitive", s.primitive}, {"semantic", s.semantic}, {"vertices", info.vertex_count},
+    list.push_back({{"mesh", s.mesh}, {"primitive", s.primitive}, {"semantic", s.semantic}, {"chunk", s.chunk}, {"vertices", info.vertex_count},
                     {"frames", info.target_count + 1}, {"triangles", info.triangle_count},
                     {"basis_size", info.basis_size}, {"quant_bits", info.quant_bits},
                     {"strategy", strategy_name(info.strategy)}, {"cost", cost_name(info.cost)},

@@ -770,16 +770,24 @@ def main():
     total_compared = total_mismatch = 0
     for m, p, prim, ext in compressed_primitives(gltf):
         label = f"mesh {m} primitive {p}"
-        stream, _ = buffer_view_bytes(gltf, bin_chunk, ext["bufferView"])
         base = [tuple(float(x) for x in e) for e in
                 read_accessor(gltf, bin_chunk, prim["attributes"]["POSITION"])]
         indices = triangle_list(gltf, bin_chunk, prim, len(base))
+        # A long animation is split into chunks of consecutive targets:
+        # "bufferView" holds the first, "chunks" the rest, in order.
+        views = [ext["bufferView"]] + list(ext.get("chunks", []))
+        parts = []
         try:
-            h, out = decode_stream(stream, indices, base, args.verbose)
+            for view in views:
+                stream, _ = buffer_view_bytes(gltf, bin_chunk, view)
+                h, part = decode_stream(stream, indices, base, args.verbose)
+                parts.append(part)
         except DmcError as err:
             print(f"{label}: rejected: {err}")
             failures += 1
             continue
+        out = np.concatenate(parts, axis=0) if len(parts) > 1 else parts[0]
+        h = dict(h, T=out.shape[0])
         print(f"{label}: V={h['V']} M={h['M']} T={h['T']} N={h['N']} "
               f"strategy={h['strategy']} predictor={h['predictor']} "
               f"-> {out.size} floats")

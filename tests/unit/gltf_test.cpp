@@ -113,6 +113,35 @@ TEST(Gltf, EncodedFileLayout) {
   EXPECT_NEAR(c.error.kg_pct(), report.primitives[0].stats.kg_error_pct, 1e-4);
 }
 
+TEST(Gltf, LongAnimationsAreChunked) {
+  gltf::Document doc;
+  ASSERT_TRUE(gltf::load_document(sample("wave-sheet.glb"), &doc).ok);  // 48 frames
+  gltf::FileOptions o;
+  o.codec.error_pct = 0.05;
+  o.max_chunk_frames = 20;  // chunks of at most 19 targets: 3 streams
+  gltf::EncodeReport report;
+  ASSERT_TRUE(gltf::encode_document(&doc, o, &report).ok);
+  EXPECT_EQ(report.primitives[0].stats.chunks, 3u);
+  TempDir dir;
+  ASSERT_TRUE(gltf::save_document(doc, dir.file("c.glb")).ok);
+  gltf::Document back, orig;
+  ASSERT_TRUE(gltf::load_document(dir.file("c.glb"), &back).ok);
+  ASSERT_TRUE(gltf::load_document(sample("wave-sheet.glb"), &orig).ok);
+  const Json& ext = back.json["meshes"][0]["primitives"][0]["extensions"][gltf::kExtension];
+  EXPECT_EQ(ext["chunks"].size(), 2u);
+  std::vector<gltf::MorphFrames> fo, fc;
+  ASSERT_TRUE(gltf::extract_frames(orig, &fo).ok);
+  ASSERT_TRUE(gltf::extract_frames(back, &fc).ok);
+  gltf::Comparison c;
+  ASSERT_TRUE(gltf::compare_frames(fo, fc, &c).ok);
+  EXPECT_LE(c.error.kg_pct(), 0.05);  // the whole animation, not each chunk, meets the target
+  EXPECT_NEAR(c.error.kg_pct(), report.primitives[0].stats.kg_error_pct, 1e-4);
+  ASSERT_TRUE(gltf::decode_document(&back).ok);
+  std::vector<gltf::MorphFrames> fd;
+  ASSERT_TRUE(gltf::extract_frames(back, &fd).ok);
+  EXPECT_EQ(fd[0].targets, fc[0].targets);  // decode is seamless across chunks
+}
+
 TEST(Gltf, RawBaseKeepsAccessors) {
   gltf::Document doc;
   ASSERT_TRUE(gltf::load_document(sample("wave-sheet.glb"), &doc).ok);

@@ -129,25 +129,42 @@ export class DMCMeshMorphCompression {
     const base = floatsOf(positionAttr);
     const triangles = await this._triangles(geometry, prim);
 
-    const streams = [['position', 'POSITION', ext.bufferView]];
-    if (ext.attributes && ext.attributes.NORMAL !== undefined) streams.push(['normal', 'NORMAL', ext.attributes.NORMAL]);
+    // Each attribute's streams, in target order: a long animation is split
+    // into chunks of consecutive targets ("chunks", or arrays in "attributes").
+    const list = (v) => (Array.isArray(v) ? v : [v]);
+    const streams = [['position', 'POSITION', [ext.bufferView, ...(ext.chunks || [])]]];
+    if (ext.attributes && ext.attributes.NORMAL !== undefined) streams.push(['normal', 'NORMAL', list(ext.attributes.NORMAL)]);
     // TANGENT streams are not decoded: three.js has no tangent morph targets.
 
-    const decoded = await Promise.all(streams.map(async ([name, semantic, view]) => {
-      if (view === undefined) throw new Error(NAME + ': mesh ' + meshIndex + ' primitive ' + primIndex + ' has no bufferView');
-      const buffer = await parser.getDependency('bufferView', view);
-      const stream = new Uint8Array(buffer);
-      const info = decoder.info(stream);
-      if (info.vertexCount !== V || info.targetCount !== T) {
-        throw new Error(NAME + ': mesh ' + meshIndex + ' primitive ' + primIndex + ' ' + semantic + ' stream is for ' +
-          info.vertexCount + ' vertices and ' + info.targetCount + ' targets, the primitive has ' + V + ' and ' + T);
-      }
-      let ms = 0, inWorker = false, stages = null;
-      const t0 = performance.now();
-      const data = await decoder.decodeAsync(stream, triangles, base, (t, w, st) => { ms = t; inWorker = w; stages = st; });
+    const decoded = await Promise.all(streams.map(async ([name, semantic, views]) => {
+      const where = NAME + ': mesh ' + meshIndex + ' primitive ' + primIndex + ' ' + semantic;
+      const data = new Float32Array(T * V * 3);
       const stat = { mesh: meshIndex, primitive: primIndex, semantic, vertexCount: V, triangleCount: triangles.length / 3,
-        targetCount: T, streamBytes: stream.length, outputBytes: data.byteLength, decodeMs: ms,
-        wallMs: performance.now() - t0, worker: inWorker, stages, info };
+        targetCount: T, streamBytes: 0, outputBytes: data.byteLength, decodeMs: 0, wallMs: 0, worker: false,
+        stages: null, info: null, chunks: views.length };
+      const t0 = performance.now();
+      let first = 0;
+      for (const view of views) {
+        if (view === undefined) throw new Error(where + ' stream has no bufferView');
+        const buffer = await parser.getDependency('bufferView', view);
+        const stream = new Uint8Array(buffer);
+        const info = decoder.info(stream);
+        if (info.vertexCount !== V || first + info.targetCount > T) {
+          throw new Error(where + ' stream is for ' + info.vertexCount + ' vertices and ' + info.targetCount +
+            ' targets from target ' + first + ', the primitive has ' + V + ' and ' + T);
+        }
+        let ms = 0, inWorker = false, stages = null;
+        const part = await decoder.decodeAsync(stream, triangles, base, (t, w, st) => { ms = t; inWorker = w; stages = st; });
+        data.set(part, first * V * 3);
+        first += info.targetCount;
+        stat.streamBytes += stream.length;
+        stat.decodeMs += ms;
+        stat.worker = inWorker;
+        stat.stages = stat.stages || stages;
+        stat.info = stat.info || info;
+      }
+      if (first !== T) throw new Error(where + ' streams hold ' + first + ' targets, the primitive has ' + T);
+      stat.wallMs = performance.now() - t0;
       this.stats.push(stat);
       return [name, semantic, data, stat];
     }));

@@ -80,6 +80,7 @@ struct EncodeStats {
   uint64_t stream_bytes = 0;
   double seconds_pca = 0, seconds_search = 0, seconds_final = 0;
   uint32_t candidates_tried = 0, exact_encodes = 0;
+  uint32_t chunks = 1;  // streams the targets were split into (glTF layer)
   std::shared_ptr<const EncodePlan> plan;  // for EncodeOptions::reuse_plan
 };
 

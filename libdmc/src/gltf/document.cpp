@@ -155,10 +155,18 @@ void for_each_view_ref(Json& root, const std::function<void(Json&)>& f) {
       for (auto it = j.begin(); it != j.end(); ++it) {
         if (in_ext && it.key() == "bufferView" && it->is_number_integer()) f(*it);
         else walk(*it, in_ext || it.key() == "extensions");
-        if (in_ext && it.key() == "DMC_mesh_morph_compression" && it->is_object() && it->contains("attributes") &&
-            (*it)["attributes"].is_object())
-          for (Json& v : (*it)["attributes"])
+        if (in_ext && it.key() == "DMC_mesh_morph_compression" && it->is_object()) {
+          // Its "chunks" and "attributes" hold bufferView indices, alone or in arrays.
+          auto refs = [&](Json& v) {
             if (v.is_number_integer()) f(v);
+            else if (v.is_array())
+              for (Json& e : v)
+                if (e.is_number_integer()) f(e);
+          };
+          if (it->contains("chunks")) refs((*it)["chunks"]);
+          if (it->contains("attributes") && (*it)["attributes"].is_object())
+            for (Json& v : (*it)["attributes"]) refs(v);
+        }
       }
     } else if (j.is_array()) {
       for (Json& e : j) walk(e, in_ext);

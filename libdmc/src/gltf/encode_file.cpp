@@ -290,14 +290,92 @@ struct TargetSet {
   bool present = false;
 };
 
-// Encodes one target attribute; on success |decoded| holds what loaders get.
-Status encode_attribute(const MorphPrimitive& mp, const EncodeOptions& o, std::vector<uint8_t>* stream,
-                        EncodeStats* stats, std::vector<float>* decoded) {
-  Status st = encode_morph(mp, o, stream, stats);
-  if (!st.ok) return st;
+// Targets [t0, t1) of a primitive, as a primitive of their own.
+MorphPrimitive slice(const MorphPrimitive& mp, uint32_t t0, uint32_t t1) {
+  MorphPrimitive s;
+  s.vertex_count = mp.vertex_count;
+  s.indices = mp.indices;
+  s.base = mp.base;
+  s.decoded_base = mp.decoded_base;
+  s.predictor_positions = mp.predictor_positions;
+  const size_t stride = size_t(mp.vertex_count) * 3;
+  s.targets.assign(mp.targets.begin() + long(t0 * stride), mp.targets.begin() + long(t1 * stride));
+  return s;
+}
+
+// Chunk boundaries: as few chunks as the frame limit allows, balanced.
+std::vector<uint32_t> chunk_bounds(uint32_t T, uint32_t max_frames) {
+  uint32_t per = std::max<uint32_t>(1, max_frames - 1);
+  uint32_t chunks = std::max<uint32_t>(1, (T + per - 1) / per);
+  std::vector<uint32_t> b;
+  for (uint32_t c = 0; c <= chunks; ++c) b.push_back(uint32_t(uint64_t(T) * c / chunks));
+  return b;
+}
+
+// Encodes one target attribute, in chunks of consecutive targets when it is
+// long; on success |decoded| holds what loaders get (all chunks). Each chunk
+// gets the share of the error budget that its targets have of all targets.
+Status encode_attribute(const MorphPrimitive& mp, const EncodeOptions& o, uint32_t max_frames,
+                        std::vector<std::vector<uint8_t>>* streams, EncodeStats* stats, std::vector<float>* decoded) {
+  const uint32_t T = mp.target_count(), V = mp.vertex_count;
   const std::vector<float>& base = !mp.predictor_positions.empty() ? mp.predictor_positions
                                    : mp.decoded_base.empty() ? mp.base : mp.decoded_base;
-  return decode_stream(stream->data(), stream->size(), mp.indices, base, mp.vertex_count, mp.target_count(), decoded);
+  std::vector<uint32_t> bounds = chunk_bounds(T, max_frames);
+  const bool chunked = bounds.size() > 2;
+  const double energy = chunked ? frame_energy(mp) : 0.0;
+  streams->clear();
+  decoded->assign(size_t(T) * V * 3, 0.0f);
+  EncodeStats total;
+  for (size_t c = 0; c + 1 < bounds.size(); ++c) {
+    MorphPrimitive part = chunked ? slice(mp, bounds[c], bounds[c + 1]) : MorphPrimitive();
+    const MorphPrimitive& chunk = chunked ? part : mp;
+    EncodeOptions co = o;
+    if (c > 0) co.reuse_plan = nullptr;
+    if (chunked && o.mode == RateMode::kErrorTarget) {
+      double share = double(bounds[c + 1] - bounds[c]) / double(T);
+      double budget = std::pow(o.error_pct / 100, 2) * energy * share;
+      co.error_pct = 100 * std::sqrt(budget / std::max(frame_energy(chunk), 1e-300));
+    }
+    std::vector<uint8_t> stream;
+    EncodeStats s;
+    Status st = encode_morph(chunk, co, &stream, &s);
+    if (!st.ok) return st;
+    std::vector<float> out;
+    st = decode_stream(stream.data(), stream.size(), mp.indices, base, V, chunk.target_count(), &out);
+    if (!st.ok) return st;
+    std::copy(out.begin(), out.end(), decoded->begin() + long(size_t(bounds[c]) * V * 3));
+    if (c == 0) {
+      total = s;
+    } else {
+      total.basis_size = std::max(total.basis_size, s.basis_size);
+      for (int i = 0; i < DMC_SECTION_COUNT; ++i) total.section_bytes[i] += s.section_bytes[i];
+      total.stream_bytes += s.stream_bytes;
+      total.seconds_pca += s.seconds_pca;
+      total.seconds_search += s.seconds_search;
+      total.seconds_final += s.seconds_final;
+      total.exact_encodes += s.exact_encodes;
+    }
+    streams->push_back(std::move(stream));
+  }
+  if (chunked) {
+    // The error of the whole attribute, every frame, as loaders will show it.
+    const std::vector<float>& dbase = mp.decoded_base.empty() ? mp.base : mp.decoded_base;
+    FrameError e = frame_error(V, T, mp.base.data(), mp.targets.data(), dbase.data(), decoded->data());
+    total.target_count = T;
+    total.kg_error_pct = e.kg_pct();
+    total.max_error = e.max_error;
+  }
+  total.chunks = uint32_t(streams->size());
+  *stats = total;
+  return Status::Ok();
+}
+
+// The extension's reference to the streams of one attribute: one index, or
+// the chunk indices in order.
+Json view_list(Document* doc, const std::vector<std::vector<uint8_t>>& streams) {
+  Json list = Json::array();
+  for (const auto& s : streams) list.push_back(add_buffer_view(doc, s));
+  return list.size() == 1 ? list[0] : list;
 }
 
 }  // namespace
@@ -389,7 +467,13 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
           plan_options.progress = progress_in(share, 0.0, 0.5);
           std::vector<uint8_t> none;
           EncodeStats ps;
-          st = encode_morph(mp, plan_options, &none, &ps);
+          uint32_t T = mp.target_count();
+          std::vector<uint32_t> bounds = chunk_bounds(T, o.max_chunk_frames);
+          MorphPrimitive first = bounds.size() > 2 ? slice(mp, 0, bounds[1]) : MorphPrimitive();
+          if (bounds.size() > 2 && plan_options.mode == RateMode::kErrorTarget)
+            plan_options.error_pct = o.codec.error_pct * std::sqrt(double(bounds[1]) / double(T) * frame_energy(mp) /
+                                                                   std::max(frame_energy(first), 1e-300));
+          st = encode_morph(bounds.size() > 2 ? first : mp, plan_options, &none, &ps);
           if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
           plan = ps.plan;
           ds.position_bits = bits_for_step(position_range(base), base_step(ps, o.draco_step_scale));
@@ -449,14 +533,21 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
       }
     };
 
-    std::vector<uint8_t> stream;
+    std::vector<std::vector<uint8_t>> streams;
     std::vector<float> decoded;
     EncodeOptions final_options = o.codec;
     final_options.reuse_plan = plan;
     final_options.progress = progress_in(share, plan ? 0.5 : 0.0, 1.0);
-    st = encode_attribute(mp, final_options, &stream, &rep.stats, &decoded);
+    st = encode_attribute(mp, final_options, o.max_chunk_frames, &streams, &rep.stats, &decoded);
     if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
-    ext["bufferView"] = add_buffer_view(doc, stream);
+    Json views = view_list(doc, streams);
+    if (views.is_array()) {
+      ext["bufferView"] = views[0];
+      views.erase(0);
+      ext["chunks"] = views;
+    } else {
+      ext["bufferView"] = views;
+    }
     place_targets("POSITION", decoded, o.fallback);
 
     for (int i = 1; i < 3; ++i) {
@@ -480,15 +571,16 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
         nm.base = base_attribute(draco ? decoded_base_mesh : base, sem, Vd);
         EncodeOptions no = o.codec;
         if (no.mode == RateMode::kErrorTarget) no.error_pct = o.normal_error_pct;
-        std::vector<uint8_t> ns;
+        std::vector<std::vector<uint8_t>> ns;
         std::vector<float> nd;
         EncodeStats nstats;
-        st = encode_attribute(nm, no, &ns, &nstats, &nd);
+        st = encode_attribute(nm, no, o.max_chunk_frames, &ns, &nstats, &nd);
         if (!st.ok) return Status::Error(where(m, p) + ": target " + sem + ": " + st.message);
-        ext["attributes"][sem] = add_buffer_view(doc, ns);
+        ext["attributes"][sem] = view_list(doc, ns);
         place_targets(sem, nd, o.fallback);
         rep.extra.emplace_back(sem, nstats);
-        report->notes.push_back(where(m, p) + ": target " + sem + " compressed (" + std::to_string(ns.size()) + " bytes)");
+        report->notes.push_back(where(m, p) + ": target " + sem + " compressed (" +
+                                std::to_string(nstats.stream_bytes) + " bytes)");
       }
     }
     prim["extensions"][kExtension] = ext;

@@ -30,6 +30,9 @@ struct FileOptions {
   DracoSettings draco;            // position_bits 0: chosen from the error target
   double draco_step_scale = 1.0;  // scales the balanced Draco position step
   std::function<void(double)> progress;  // fraction of the document done
+  // Long animations are split into streams of at most this many frames
+  // (base included), each with its own basis (the paper's advice: 500).
+  uint32_t max_chunk_frames = 500;
 };
 
 struct PrimitiveReport {

@@ -27,16 +27,62 @@ bool is_compressed(const Json& prim) {
   return e.is_object() && e.contains(kExtension);
 }
 
-int stream_view(const Json& prim, const std::string& semantic) {
-  if (!is_compressed(prim)) return -1;
+std::vector<int> stream_views(const Json& prim, const std::string& semantic) {
+  std::vector<int> out;
+  if (!is_compressed(prim)) return out;
   const Json& ext = prim["extensions"][kExtension];
-  if (!ext.is_object()) return -1;
-  if (semantic == "POSITION")
-    return ext.contains("bufferView") && ext["bufferView"].is_number_integer() ? ext["bufferView"].get<int>() : -1;
+  if (!ext.is_object()) return out;
+  auto add = [&](const Json& v) {
+    if (v.is_number_integer()) out.push_back(v.get<int>());
+    else if (v.is_array())
+      for (const Json& e : v) out.push_back(e.is_number_integer() ? e.get<int>() : -1);
+    else out.push_back(-1);
+  };
+  if (semantic == "POSITION") {
+    if (!ext.contains("bufferView")) return out;
+    add(ext["bufferView"]);
+    if (ext.contains("chunks")) add(ext["chunks"]);
+    return out;
+  }
   const Json& attrs = member(ext, "attributes");
-  if (attrs.is_object() && attrs.contains(semantic) && attrs[semantic].is_number_integer())
-    return attrs[semantic].get<int>();
-  return -1;
+  if (attrs.is_object() && attrs.contains(semantic)) add(attrs[semantic]);
+  return out;
+}
+
+int stream_view(const Json& prim, const std::string& semantic) {
+  std::vector<int> v = stream_views(prim, semantic);
+  return v.empty() ? -1 : v[0];
+}
+
+Status decode_streams(const Document& doc, const Json& prim, const std::string& semantic,
+                      const std::vector<uint32_t>& triangles, const std::vector<float>& base, uint32_t V, uint32_t T,
+                      std::vector<float>* out) {
+  std::vector<int> views = stream_views(prim, semantic);
+  if (views.empty()) return Status::Error(std::string(kExtension) + " has no " + semantic + " stream");
+  out->assign(size_t(T) * V * 3, 0.0f);
+  uint32_t first = 0;
+  for (int view : views) {
+    const uint8_t* data;
+    size_t size;
+    Status st = buffer_view_bytes(doc, view, &data, &size);
+    if (!st.ok) return st;
+    dmc_info info;
+    const char* detail = nullptr;
+    dmc_result r = dmc_read_info(data, size, nullptr, &info, &detail);
+    if (r != DMC_OK)
+      return Status::Error(std::string("dmc stream: ") + dmc_result_string(r) + ": " + (detail ? detail : ""));
+    if (info.target_count > T - first)
+      return Status::Error(semantic + " streams hold more targets than the primitive has");
+    std::vector<float> part;
+    st = decode_stream(data, size, triangles, base, V, info.target_count, &part);
+    if (!st.ok) return st;
+    std::copy(part.begin(), part.end(), out->begin() + long(size_t(first) * V * 3));
+    first += info.target_count;
+  }
+  if (first != T)
+    return Status::Error(semantic + " streams hold " + std::to_string(first) + " targets, the primitive has " +
+                         std::to_string(T));
+  return Status::Ok();
 }
 
 Status read_target_attribute(const Document& doc, const Json& prim, const std::string& semantic, uint32_t V,
@@ -167,19 +213,19 @@ Status find_streams(const Document& doc, std::vector<StreamRef>* out) {
   return for_each_primitive(doc.json, [&](int m, int p, const Json& prim) {
     if (!is_compressed(prim)) return Status::Ok();
     for (const char* sem : kTargetSemantics) {
-      int view = stream_view(prim, sem);
-      if (view < 0) {
-        if (std::string(sem) == "POSITION")
-          return Status::Error(where(m, p) + ": " + kExtension + " has no bufferView");
-        continue;
+      std::vector<int> views = stream_views(prim, sem);
+      if (views.empty() && std::string(sem) == "POSITION")
+        return Status::Error(where(m, p) + ": " + kExtension + " has no bufferView");
+      for (size_t c = 0; c < views.size(); ++c) {
+        StreamRef ref;
+        ref.mesh = m;
+        ref.primitive = p;
+        ref.semantic = sem;
+        ref.chunk = uint32_t(c);
+        Status st = buffer_view_bytes(doc, views[c], &ref.data, &ref.size);
+        if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
+        out->push_back(ref);
       }
-      StreamRef ref;
-      ref.mesh = m;
-      ref.primitive = p;
-      ref.semantic = sem;
-      Status st = buffer_view_bytes(doc, view, &ref.data, &ref.size);
-      if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
-      out->push_back(ref);
     }
     return Status::Ok();
   });
@@ -252,14 +298,10 @@ Status decode_document(Document* doc, bool expand_draco) {
     std::vector<float> positions = base.positions();
     Json& targets = prim["targets"];
     for (const char* sem : kTargetSemantics) {
-      int view = stream_view(prim, sem);
-      if (view < 0) continue;
-      const uint8_t* data;
-      size_t size;
-      st = buffer_view_bytes(*doc, view, &data, &size);
-      if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
+      if (stream_views(prim, sem).empty()) continue;
       std::vector<float> decoded;
-      st = decode_stream(data, size, base.triangles, positions, base.vertex_count, uint32_t(targets.size()), &decoded);
+      st = decode_streams(*doc, prim, sem, base.triangles, positions, base.vertex_count, uint32_t(targets.size()),
+                          &decoded);
       if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
       const size_t stride = size_t(base.vertex_count) * 3;
       for (size_t k = 0; k < targets.size(); ++k) {
@@ -304,12 +346,8 @@ Status extract_frames(const Document& doc, std::vector<MorphFrames>* out) {
     f.base = base.positions();
     f.triangles = base.triangles;
     f.target_count = uint32_t(prim["targets"].size());
-    int view = stream_view(prim, "POSITION");
-    if (view >= 0) {
-      const uint8_t* data;
-      size_t size;
-      st = buffer_view_bytes(doc, view, &data, &size);
-      if (st.ok) st = decode_stream(data, size, base.triangles, f.base, f.vertex_count, f.target_count, &f.targets);
+    if (!stream_views(prim, "POSITION").empty()) {
+      st = decode_streams(doc, prim, "POSITION", base.triangles, f.base, f.vertex_count, f.target_count, &f.targets);
     } else {
       bool present;
       st = read_target_attribute(doc, prim, "POSITION", f.vertex_count, &f.targets, &present);

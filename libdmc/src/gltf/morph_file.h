@@ -30,8 +30,18 @@ bool is_compressed(const Json& primitive);
 Status read_target_attribute(const Document& doc, const Json& primitive, const std::string& semantic,
                              uint32_t vertex_count, std::vector<float>* out, bool* present);
 
-// The bufferView of the stream carrying |semantic|'s targets, or -1.
+// The bufferViews of the streams carrying |semantic|'s targets, in target
+// order (a long animation is split into chunks of consecutive targets);
+// empty if there is none.
+std::vector<int> stream_views(const Json& primitive, const std::string& semantic);
+
+// The first of them, or -1.
 int stream_view(const Json& primitive, const std::string& semantic);
+
+// Decodes every chunk of |semantic| into T x V x 3 floats.
+Status decode_streams(const Document& doc, const Json& primitive, const std::string& semantic,
+                      const std::vector<uint32_t>& triangles, const std::vector<float>& base, uint32_t vertex_count,
+                      uint32_t target_count, std::vector<float>* out);
 
 Status decode_stream(const uint8_t* data, size_t size, const std::vector<uint32_t>& triangles,
                      const std::vector<float>& base, uint32_t vertex_count, uint32_t target_count,
@@ -61,6 +71,7 @@ Status decode_document(Document* doc, bool expand_draco = true);
 struct StreamRef {
   int mesh = 0, primitive = 0;
   std::string semantic;  // target attribute it carries
+  uint32_t chunk = 0;    // index among the streams of that attribute
   const uint8_t* data = nullptr;
   size_t size = 0;
 };
