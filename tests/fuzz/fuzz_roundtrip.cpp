@@ -3,7 +3,7 @@
 // The input describes a small primitive (V <= 48 vertices, T <= 6 targets,
 // M <= 95 triangles whose indices come from the input or from a grid, strip
 // or fan with damage: degenerate, duplicated, flipped and non-manifold
-// triangles), its base positions and motion at scales from 2^-24 to 2^24,
+// triangles), its base positions and motion at scales from 2^-24 to 2^100,
 // and the encoder options (fixed k and N or an error target; strategy, cost,
 // predictor, basis precision).
 //
@@ -74,7 +74,9 @@ MorphPrimitive make_primitive(Reader& in) {
     }
     m.indices.insert(m.indices.end(), {a, b, c});
   }
-  const int scale_exp = int(in.u8() % 49) - 24;
+  // Mostly 2^-24 .. 2^24; sometimes up to 2^100 (about 1e30, near float's end).
+  const uint8_t se = in.u8();
+  const int scale_exp = se < 200 ? int(se % 49) - 24 : int(se - 200) * 2 - 10;
   const float scale = std::ldexp(1.0f, scale_exp);
   const uint8_t layout = in.u8();
   m.base.resize(size_t(V) * 3);

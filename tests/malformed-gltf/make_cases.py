@@ -207,7 +207,7 @@ def main():
         v = j["bufferViews"][a["bufferView"]]
         struct.pack_into("<f", b.bin, v["byteOffset"], 3e38)
         struct.pack_into("<f", b.bin, v["byteOffset"] + 12, -3e38)
-    case("position-huge.glb", edit(huge_position), "", note="positions of +-3e38 (finite, overflowing arithmetic)")
+    case("position-huge.glb", edit(huge_position), "more than Draco can quantise", note="positions of +-3e38 (finite, overflowing arithmetic)")
 
     def no_position(j, b):
         del prim(j)["attributes"]["POSITION"]

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <mutex>
 #include <thread>
@@ -69,6 +70,20 @@ double estimate_bits(const Problem& pr, const Pca& pca, const std::vector<double
 Status encode_exact(const Problem& pr, const Pca& pca, uint32_t n, int q8, const EncodeOptions& o,
                     Encoded* out) {
   Configuration c = configure(pr, pca, n, q8, o, nullptr, 0);
+  // Steps a stream can carry are finite and in (0, 1e30) (spec section 5):
+  // coordinates near float's range, or an extreme k, need others.
+  for (uint32_t j = 0; j <= n; ++j) {
+    const uint8_t* at = j == 0 ? c.basis.average_section.data() : c.basis.basis_section.data() + 5 * (j - 1);
+    float step;
+    std::memcpy(&step, at, 4);
+    if (!(std::isfinite(step) && step > 0 && step < 1e30f)) {
+      char msg[160];
+      std::snprintf(msg, sizeof msg,
+                    "the data's scale is outside what a stream can carry (a quantisation step of %g); "
+                    "scale the model or change --bits", double(step));
+      return Status::Error(msg);
+    }
+  }
   out->stream = write_stream(c.plan());
 
   // The self-check: what the real decoder makes of the stream is the result.
@@ -93,6 +108,7 @@ Status encode_exact(const Problem& pr, const Pca& pca, uint32_t n, int q8, const
     e += d2;
     mx = std::max(mx, std::sqrt(d2));
   }
+  if (!std::isfinite(e)) return Status::Error("decoded targets overflow float32: the data's scale is too large");
   out->err_sq = e;
   out->max_err = mx;
   return Status::Ok();

@@ -305,6 +305,9 @@ Status read_base_mesh(const Document& doc, const Json& prim, BaseMesh* out) {
 }
 
 Status encode_draco(const BaseMesh& in, const DracoSettings& s, DracoResult* out) {
+  // Draco quantises over the bounding box in float32: a box wider than
+  // float's range crashes it.
+  if (!(position_range(in) < 1e38)) return Status::Error("positions span more than Draco can quantise; use --base raw");
   BuiltMesh final_mesh;
   build(in, false, &final_mesh);
   Status st = encode_built(final_mesh, in, s, &out->bytes);
