@@ -26,3 +26,8 @@ add_test(NAME ReferenceDecoder.MatchesBitForBit
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reference_decoder_test.sh $<TARGET_FILE:dmc>
                  ${CMAKE_SOURCE_DIR}/samples ${CMAKE_SOURCE_DIR}/tools)
 set_tests_properties(ReferenceDecoder.MatchesBitForBit PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+add_test(NAME Validator.AllOutputsPass
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/validate_outputs.sh $<TARGET_FILE:dmc>
+                 ${CMAKE_SOURCE_DIR}/samples ${DMC_SHARED_DATA})
+set_tests_properties(Validator.AllOutputsPass PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)

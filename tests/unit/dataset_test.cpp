@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "gltf/accessor.h"
+#include "gltf/compare.h"
+#include "gltf/encode_file.h"
 #include "gltf/document.h"
 #include "gltf/morph_file.h"
 #include "test_meshes.h"
@@ -75,6 +77,62 @@ INSTANTIATE_TEST_SUITE_P(Paper, Dataset,
                                            std::make_tuple("dance", 0.008, 0.7 * 14.8),
                                            std::make_tuple("cow", 0.068, 0.7 * 17.0),
                                            std::make_tuple("chicken", 0.017, 0.7 * 11.3)));
+
+// The paper's finest dance level needs k near 10 bits: the cap that keeps
+// features in the coded range must follow the real coefficients, not the
+// loose bound sqrt(lambda_0).
+TEST(Dataset, FinestPaperLevelReached) {
+  MorphPrimitive m;
+  if (!load("dance", &m)) GTEST_SKIP() << "../shared/data/dance.glb not present; skipping";
+  EncodeOptions o;
+  o.error_pct = 0.001;
+  std::vector<uint8_t> s;
+  EncodeStats st;
+  Status r = encode_morph(m, o, &s, &st);
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_LE(frame_error(m.vertex_count, m.target_count(), m.base.data(), m.targets.data(), m.base.data(),
+                        decode(s, m).data())
+                .kg_pct(),
+            0.001);
+}
+
+// Real-world files at the default target, Draco base: each primitive's own
+// base error must leave room that the plan (made on the raw base) did not
+// know about, including primitives whose motion is tiny beside the base.
+class RealWorld : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(RealWorld, DefaultTargetMetPerPrimitive) {
+  std::string path = std::string(DMC_SHARED_DATA_DIR) + "/realworld/" + GetParam() + ".glb";
+  if (!test::file_exists(path)) GTEST_SKIP() << path << " not present; skipping";
+  gltf::Document doc, orig;
+  ASSERT_TRUE(gltf::load_document(path, &doc).ok);
+  ASSERT_TRUE(gltf::load_document(path, &orig).ok);
+  gltf::FileOptions o;
+  gltf::EncodeReport report;
+  Status st = gltf::encode_document(&doc, o, &report);
+  ASSERT_TRUE(st.ok) << st.message;
+  ASSERT_FALSE(report.primitives.empty());
+  for (const auto& p : report.primitives) EXPECT_LE(p.stats.kg_error_pct, o.codec.error_pct);
+  ASSERT_TRUE(gltf::decode_document(&doc).ok);
+  std::vector<gltf::MorphFrames> fo, fd;
+  ASSERT_TRUE(gltf::extract_frames(orig, &fo).ok);
+  ASSERT_TRUE(gltf::extract_frames(doc, &fd).ok);
+  ASSERT_EQ(fo.size(), fd.size());
+  for (size_t i = 0; i < fo.size(); ++i) {
+    gltf::Comparison c;
+    ASSERT_TRUE(gltf::compare_frames({fo[i]}, {fd[i]}, &c).ok);
+    EXPECT_LE(c.error.kg_pct(), o.codec.error_pct * 1.001) << GetParam() << " primitive " << i;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Files, RealWorld,
+                         ::testing::Values("robot-expressive", "horse", "flamingo", "parrot"),
+                         [](const auto& info) {
+                           std::string s = info.param;
+                           for (char& ch : s)
+                             if (ch == '-') ch = '_';
+                           return s;
+                         });
 
 }  // namespace
 }  // namespace dmc

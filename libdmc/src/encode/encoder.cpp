@@ -202,17 +202,48 @@ struct EncodePlan {
 
 namespace {
 
-// The plan's eigen-trajectories with this problem's own average: the bases
-// differ by a quantisation noise far below the feature step.
+// The plan's eigen-trajectories with this problem's own average and
+// component energies: the bases differ by a quantisation noise well below
+// the feature step, but that noise can outweigh small components' energy,
+// and steps and limits follow the energies.
 Pca reuse_pca(const EncodePlan& plan, const Problem& pr) {
   Pca pca = plan.pca;
-  const uint32_t D = 3 * pr.T;
+  const uint32_t D = 3 * pr.T, R = uint32_t(pca.values.size());
   std::fill(pca.mean.begin(), pca.mean.end(), 0.0);
   for (uint32_t t = 0; t < pr.T; ++t)
     for (uint32_t v = 0; v < pr.V; ++v)
       for (uint32_t a = 0; a < 3; ++a) pca.mean[3 * t + a] += pr.disp[(size_t(t) * pr.V + v) * 3 + a];
   for (uint32_t r = 0; r < D; ++r) pca.mean[r] /= pr.V;
+  double total = 0;
+  for (uint32_t t = 0; t < pr.T; ++t)
+    for (uint32_t v = 0; v < pr.V; ++v)
+      for (uint32_t a = 0; a < 3; ++a) {
+        double x = pr.disp[(size_t(t) * pr.V + v) * 3 + a] - pca.mean[3 * t + a];
+        total += x * x;
+      }
+  // Energies of the leading components exactly; the tail keeps its shape.
+  const uint32_t K = std::min(R, std::max<uint32_t>(64, 2 * plan.n + 16));
+  std::vector<double> c = pca_coefficients(pca, pr.disp.data(), pr.V, K);
+  double head = 0, old_tail = 0;
+  for (uint32_t j = 0; j < K; ++j) {
+    double e = 0;
+    for (uint32_t v = 0; v < pr.V; ++v) e += c[size_t(v) * K + j] * c[size_t(v) * K + j];
+    pca.values[j] = e;
+    head += e;
+  }
+  for (uint32_t j = K; j < R; ++j) old_tail += pca.values[j];
+  double tail = std::max(0.0, total - head);
+  for (uint32_t j = K; j < R; ++j) pca.values[j] = old_tail > 0 ? pca.values[j] * tail / old_tail : 0.0;
+  pca.total_energy = total;
   return pca;
+}
+
+double largest_coefficient(const Problem& pr, const Pca& pca) {
+  const uint32_t R = uint32_t(pca.values.size()), K = std::min<uint32_t>(R, 64);
+  std::vector<double> c = pca_coefficients(pca, pr.disp.data(), pr.V, K);
+  double top = K < R ? std::sqrt(std::max(0.0, pca.values[K])) : 0.0;
+  for (double x : c) top = std::max(top, std::fabs(x));
+  return top;
 }
 
 // Settles k (and N if need be) on the exact decoded error. The error above
@@ -224,11 +255,12 @@ Status refine(const Problem& pr, const Pca& pca, const EncodeOptions& o, double 
   uint32_t n = *n_io;
   int q8 = *q8_io;
   const uint32_t n_limit = std::min<uint32_t>(uint32_t(pca.values.size()), 1024);
-  // Features must stay well inside the coded range: the largest
-  // coefficient is at most sqrt(lambda_0), so Q >= sqrt(lambda_0) / 2^22.
-  const double top = pca.values.empty() ? 0.0 : std::sqrt(pca.values[0]);
+  // Features must stay inside the coded range, with room for rounding:
+  // Q >= max |c| / 2^23. The leading components' largest coefficients are
+  // measured; the others are at most sqrt(lambda_j) <= sqrt(lambda_K).
+  const double top = largest_coefficient(pr, pca);
   const int q_cap =
-      top > 0 ? std::min(kMaxQ8, int(std::floor(256 * std::log2(pr.mean_edge * std::exp2(22.0) / top)))) : kMaxQ8;
+      top > 0 ? std::min(kMaxQ8, int(std::floor(256 * std::log2(pr.mean_edge * std::exp2(23.0) / top)))) : kMaxQ8;
   bool have = false;
   Encoded enc;
   auto consider = [&](uint32_t nn, int qq) -> Status {
@@ -267,12 +299,15 @@ Status refine(const Problem& pr, const Pca& pca, const EncodeOptions& o, double 
     if (!st.ok) return st;
   }
   // The model failed (for example a noise floor): walk finer, then grow N.
-  for (int guard = 0; !have && guard < 64; ++guard) {
+  // A step so coarse that every feature rounds to zero leaves the error
+  // unchanged: the walk then speeds up.
+  for (int guard = 0, walk = 32; !have && guard < 64; ++guard) {
     double before = enc.err_sq;
-    if (q8 + 32 <= q_cap) {
-      q8 += 32;
+    if (q8 < q_cap) {
+      q8 = std::min(q_cap, q8 + walk);
       st = consider(n, q8);
       if (!st.ok) return st;
+      if (enc.err_sq >= 0.999 * before) walk = std::min(1024, 2 * walk);
       if (have || enc.err_sq < 0.97 * before) continue;
     }
     if (n >= n_limit) break;
@@ -384,6 +419,14 @@ Status encode_morph(const MorphPrimitive& prim, const EncodeOptions& o, std::vec
     if (reused) {
       c.n = o.reuse_plan->n;
       c.q8 = o.reuse_plan->q8;
+      // The plan saw a raw base: when this base's error leaves the plan's N
+      // too little room, N and k are chosen again on this budget.
+      uint32_t nmax = std::min<uint32_t>(uint32_t(pca.values.size()), 1024);
+      if (pr.base_err_sq + pca.truncation_sq(c.n) > 0.9 * budget_sq) {
+        while (c.n < nmax && pr.base_err_sq + pca.truncation_sq(c.n) > 0.9 * budget_sq) ++c.n;
+        std::vector<double> coef = pca_coefficients(pca, pr.disp.data(), pr.V, c.n);
+        c.q8 = q8_for_budget(pr, pca, coef, c.n, c.n, budget_sq, o.basis_precision);
+      }
     } else {
       c = search(pr, pca, o, budget_sq, &s.candidates_tried);
     }
