@@ -238,8 +238,15 @@ int run_encode(const EncodeArgs& a) {
                         total / double(files));
       };
       std::string out = a.out_dir.empty() ? a.output : output_in_dir(a.out_dir, a.inputs[i]);
-      FileResult r = out == a.inputs[i] ? FileResult{a.inputs[i], out, Status::Error("output would overwrite the input")}
-                                        : encode_file(a.inputs[i], out, mine);
+      FileResult r;
+      try {
+        r = out == a.inputs[i] ? FileResult{a.inputs[i], out, Status::Error("output would overwrite the input")}
+                               : encode_file(a.inputs[i], out, mine);
+      } catch (const std::exception& ex) {  // a JSON value of the wrong type: main's handler is not on this thread
+        r.input = a.inputs[i];
+        r.output = out;
+        r.status = Status::Error(a.inputs[i] + ": malformed input: " + ex.what());
+      }
       std::lock_guard<std::mutex> lock(mu);
       fraction[i] = 1.0;
       ++finished;

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -27,10 +28,6 @@ using namespace dmc;
 using namespace dmc::fuzz;
 
 namespace {
-
-bool close(double a, double b, double rel) {
-  return std::fabs(a - b) <= rel * std::max(std::fabs(a), std::fabs(b)) + 1e-300;
-}
 
 MorphPrimitive make_primitive(Reader& in) {
   MorphPrimitive m;
@@ -180,15 +177,23 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   FUZZ_CHECK(r == DMC_OK);
 
   // The error the encoder reported is the error of what the decoder gives.
+  // Both measure frames (base + displacement) in double, so each coordinate
+  // may be off by a rounding of the largest coordinate: slack for that.
   FrameError e = frame_error(V, T, m.base.data(), m.targets.data(), m.base.data(), out.data());
-  if (!close(e.max_error, stats.max_error, 1e-9))
-    std::fprintf(stderr, "max error: decoded %.17g, encoder %.17g\n", e.max_error, stats.max_error);
-  FUZZ_CHECK(close(e.max_error, stats.max_error, 1e-9));
+  double big = 0;
+  for (size_t i = 0; i < m.targets.size(); ++i)
+    big = std::max({big, std::fabs(double(m.base[i % (3 * size_t(V))])),
+                    std::fabs(double(m.base[i % (3 * size_t(V))]) + double(m.targets[i]))});
+  const double slack = 4 * std::numeric_limits<double>::epsilon() * big * std::sqrt(3.0);
+  const bool max_ok = std::fabs(e.max_error - stats.max_error) <= 1e-9 * e.max_error + slack;
+  if (!max_ok) std::fprintf(stderr, "max error: decoded %.17g, encoder %.17g\n", e.max_error, stats.max_error);
+  FUZZ_CHECK(max_ok);
   if (e.energy_sq > 0) {
-    if (!close(e.kg_pct(), stats.kg_error_pct, 1e-6))
-      std::fprintf(stderr, "KG error: decoded %.17g, encoder %.17g\n", e.kg_pct(), stats.kg_error_pct);
-    FUZZ_CHECK(close(e.kg_pct(), stats.kg_error_pct, 1e-6));
-    if (o.mode == RateMode::kErrorTarget) FUZZ_CHECK(e.kg_pct() <= o.error_pct * (1 + 1e-9));
+    const double kg_slack = 100 * slack * std::sqrt(double(V) * (T + 1)) / std::sqrt(e.energy_sq);
+    const bool kg_ok = std::fabs(e.kg_pct() - stats.kg_error_pct) <= 1e-6 * e.kg_pct() + kg_slack;
+    if (!kg_ok) std::fprintf(stderr, "KG error: decoded %.17g, encoder %.17g\n", e.kg_pct(), stats.kg_error_pct);
+    FUZZ_CHECK(kg_ok);
+    if (o.mode == RateMode::kErrorTarget) FUZZ_CHECK(e.kg_pct() <= o.error_pct * (1 + 1e-9) + kg_slack);
   }
 
   // More threads, same bytes.

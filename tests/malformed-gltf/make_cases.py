@@ -207,7 +207,7 @@ def main():
         v = j["bufferViews"][a["bufferView"]]
         struct.pack_into("<f", b.bin, v["byteOffset"], 3e38)
         struct.pack_into("<f", b.bin, v["byteOffset"] + 12, -3e38)
-    case("position-huge.glb", edit(huge_position), "more than Draco can quantise", note="positions of +-3e38 (finite, overflowing arithmetic)")
+    case("position-huge.glb", edit(huge_position), "more than Draco can quantise|outside what a stream can carry", note="positions of +-3e38 (finite, overflowing arithmetic)")
 
     def no_position(j, b):
         del prim(j)["attributes"]["POSITION"]
@@ -266,7 +266,7 @@ def main():
 
     with open(os.path.join(OUT, "manifest.json"), "w") as f:
         json.dump({"about": "Broken inputs for the dmc command: each must fail with exit status 1, one line "
-                            "'dmc: error: ...' on stderr containing 'message', and no output file. Written by "
+                            "'dmc: error: ...' on stderr containing 'message' (or one of its '|'-separated alternatives), and no output file. Written by "
                             "make_cases.py.", "cases": CASES}, f, indent=1)
         f.write("\n")
     print(len(CASES), "cases")

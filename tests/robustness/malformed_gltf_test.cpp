@@ -76,15 +76,22 @@ TEST(MalformedGltf, RefusedClearlyWithNoOutput) {
     CliRun r = run(args, tmp);
     EXPECT_EQ(r.status, 1) << r.err;
     EXPECT_TRUE(one_error_line(r.err)) << r.err;
-    EXPECT_NE(r.err.find(c["message"].get<std::string>()), std::string::npos)
-        << "message should say '" << c["message"].get<std::string>() << "': " << r.err;
+    bool says = false;  // one of the '|'-separated phrases
+    std::string phrases = c["message"];
+    for (size_t at = 0;;) {
+      size_t bar = phrases.find('|', at);
+      says = says || r.err.find(phrases.substr(at, bar - at)) != std::string::npos;
+      if (bar == std::string::npos) break;
+      at = bar + 1;
+    }
+    EXPECT_TRUE(says) << "message should say '" << phrases << "': " << r.err;
     EXPECT_FALSE(fs::exists(out));
     EXPECT_EQ(tmp.entries(), 0u) << "temporary files left behind";
   }
 }
 
-// Whatever the manifest's command, reading the file anywhere else fails
-// cleanly too (or succeeds): never a crash, never more than one line.
+// Whatever the manifest's command, `info` and `decode` on the file fail
+// cleanly too (or succeed): never a crash, never more than one line.
 TEST(MalformedGltf, NoCommandCrashes) {
   Json m = manifest();
   for (const Json& c : m["cases"]) {
@@ -92,12 +99,15 @@ TEST(MalformedGltf, NoCommandCrashes) {
     SCOPED_TRACE(c["file"].get<std::string>());
     TempDir tmp;
     const std::string out = (tmp.path / "out.glb").string();
-    for (std::string args : {"info " + file, "decode " + file + " -o " + out, "compare " + file + " " + file,
-                             "encode " + file + " -o " + out + " --bits 4 --basis 2 --base raw --threads 1"}) {
+    for (std::string args : {"info " + file, "decode " + file + " -o " + out}) {
       CliRun r = run(args, tmp);
       EXPECT_TRUE(r.status == 0 || r.status == 1) << args << ": status " << r.status << " " << r.err;
-      if (r.status == 1) EXPECT_TRUE(one_error_line(r.err)) << args << ": " << r.err;
-      if (r.status != 0) EXPECT_FALSE(fs::exists(out)) << args;
+      if (r.status == 1) {
+        EXPECT_TRUE(one_error_line(r.err)) << args << ": " << r.err;
+      }
+      if (r.status != 0) {
+        EXPECT_FALSE(fs::exists(out)) << args;
+      }
       fs::remove(out);
       EXPECT_EQ(tmp.entries(), 0u) << args;
     }

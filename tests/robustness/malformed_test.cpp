@@ -128,7 +128,9 @@ TEST(Malformed, EveryCaseGivesItsError) {
     p.limits = &lim;
     dmc_result r = dmc_decode(data, bytes.size(), &p);
     EXPECT_EQ(r, expect) << "got " << dmc_result_string(r) << ": " << (p.error_detail ? p.error_detail : "");
-    if (r != DMC_OK) EXPECT_NE(p.error_detail, nullptr);
+    if (r != DMC_OK) {
+      EXPECT_NE(p.error_detail, nullptr);
+    }
     ++n;
   }
   EXPECT_GE(n, 90u);
