@@ -11,8 +11,12 @@
 #include <random>
 #include <vector>
 
+#include "common/byte_io.h"
 #include "common/format.h"
+#include "common/int_coder.h"
+#include "common/range_coder.h"
 #include "common/stream_header.h"
+#include "common/temporal_coder.h"
 #include "decoder_bounds.h"
 #include "dmc/dmc_decode.h"
 
@@ -230,6 +234,87 @@ TEST(Limits, RaisedCapsDoNotOverflow) {
     EXPECT_EQ(dmc_read_info(s.data(), s.size(), &lim, &info, nullptr), DMC_ERR_LIMIT)
         << c.V << " " << c.M << " " << c.T << " " << c.N;
   }
+}
+
+// The most a valid stream of about 1.4 KB can ask for under the default
+// caps of spec section 12: 87381 isolated vertices, 4096 targets, N = 4, all
+// features zero: 2^32 output bytes and 2^32 multiply-adds (about a second of
+// decoding on one core, measured, not asserted). It is valid, so the
+// defaults accept it; a caller that cannot afford that lowers the caps, and
+// the decoder's own memory stays small either way.
+std::vector<uint8_t> hostile_but_valid() {
+  const uint32_t V = 87381, T = 4096, N = 4;
+  StreamHeader h;
+  h.major = kMajor;
+  h.strategy = kS0;
+  h.cost = 1;
+  h.vertex_count = V;
+  h.target_count = T;
+  h.basis_size = N;
+  h.connectivity_hash = dmc_connectivity_hash(nullptr, 0);
+  std::vector<uint8_t> avg, basis, res;
+  put_f32(avg, 0.01f);
+  put_u8(avg, 0);
+  {
+    std::vector<int32_t> zero(3 * T, 0);
+    RangeEncoder e(&avg);
+    TemporalModels m;
+    encode_temporal(e, m, zero.data(), 3 * T, 0);
+    e.finish();
+  }
+  for (uint32_t j = 0; j < N; ++j) {
+    put_f32(basis, 0.01f);
+    put_u8(basis, 0);
+  }
+  {
+    std::mt19937 rng(1);  // incompressible values make the stream long enough for the work cap
+    RangeEncoder e(&basis);
+    TemporalModels m;
+    for (uint32_t j = 0; j < N; ++j) {
+      std::vector<int32_t> v(3 * T, 1);
+      if (j == 0)
+        for (int i = 0; i < 330; ++i) v[size_t(i)] = int32_t(rng() % (1u << 20)) - (1 << 19);
+      encode_temporal(e, m, v.data(), 3 * T, 0);
+    }
+    e.finish();
+  }
+  {
+    RangeEncoder e(&res);
+    IntModel seeds[N];
+    BitModel reference;
+    for (uint32_t v = 0; v < V; ++v) {
+      e.encode(reference, 0);
+      for (uint32_t j = 0; j < N; ++j) encode_int(e, seeds[j], 0);
+    }
+    e.finish();
+  }
+  h.section_size[kAverage] = uint32_t(avg.size());
+  h.section_size[kBasis] = uint32_t(basis.size());
+  h.section_size[kResiduals] = uint32_t(res.size());
+  std::vector<uint8_t> s;
+  write_header(h, s);
+  for (const auto* sec : {&avg, &basis, &res}) s.insert(s.end(), sec->begin(), sec->end());
+  seal_stream(s);
+  return s;
+}
+
+TEST(Limits, HostileButValidStream) {
+  std::vector<uint8_t> s = hostile_but_valid();
+  EXPECT_LT(s.size(), 1500u);
+  dmc_info info;
+  ASSERT_EQ(dmc_read_info(s.data(), s.size(), nullptr, &info, nullptr), DMC_OK);
+  EXPECT_GT(info.output_bytes, (uint64_t(4) << 30) - (uint64_t(1) << 20));  // what the caller would allocate
+  EXPECT_GT(3 * uint64_t(info.vertex_count) * info.target_count * info.basis_size,
+            (uint64_t(4) << 30) - (uint64_t(1) << 20));
+  EXPECT_EQ(bounds::check(info, s.size(), defaults()), nullptr);
+  EXPECT_LT(info.scratch_bytes, uint64_t(16) << 20);  // the decoder's own memory
+  // What a caller decoding untrusted files might set instead.
+  dmc_limits lim = defaults();
+  lim.max_output_bytes = uint64_t(256) << 20;
+  EXPECT_EQ(dmc_read_info(s.data(), s.size(), &lim, &info, nullptr), DMC_ERR_LIMIT);
+  lim = defaults();
+  lim.max_work_per_byte = uint64_t(1) << 16;
+  EXPECT_EQ(dmc_read_info(s.data(), s.size(), &lim, &info, nullptr), DMC_ERR_LIMIT);
 }
 
 // Every stream the fuzzer kept and every malformed stream obeys the bounds.
