@@ -37,6 +37,16 @@ if(DMC_BUILD_TOOLS)
   target_link_libraries(make_samples PRIVATE nlohmann_json::nlohmann_json)
 endif()
 
+if(DMC_BUILD_BENCHMARKS AND DMC_BUILD_TOOLS)
+  find_package(benchmark REQUIRED)
+  find_package(meshoptimizer REQUIRED)
+  add_executable(dmc_benchmark bench/dmc_benchmark.cpp)
+  target_include_directories(dmc_benchmark PRIVATE libdmc/src)
+  target_link_libraries(dmc_benchmark PRIVATE dmc_gltf benchmark::benchmark meshoptimizer::meshoptimizer)
+  target_compile_definitions(dmc_benchmark PRIVATE DMC_SAMPLES_DIR="${CMAKE_SOURCE_DIR}/samples"
+                             DMC_SHARED_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data")
+endif()
+
 option(DMC_BUILD_EXPERIMENTS "Build codec-design experiment tools" OFF)
 if(DMC_BUILD_EXPERIMENTS AND DMC_BUILD_TOOLS)
   add_executable(dmc_experiment bench/experiment.cpp)

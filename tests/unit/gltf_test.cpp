@@ -113,6 +113,26 @@ TEST(Gltf, EncodedFileLayout) {
   EXPECT_NEAR(c.error.kg_pct(), report.primitives[0].stats.kg_error_pct, 1e-4);
 }
 
+// Compaction keeps every byte still referred to and drops the rest.
+TEST(Gltf, CompactBuffersKeepsReferencedBytes) {
+  gltf::Document doc;
+  ASSERT_TRUE(gltf::load_document(sample("wave-sheet.glb"), &doc).ok);
+  std::vector<uint8_t> before, after;
+  ASSERT_TRUE(gltf::serialise_document(doc, true, &before).ok);
+  ASSERT_TRUE(gltf::compact_buffers(&doc).ok);
+  ASSERT_TRUE(gltf::serialise_document(doc, true, &after).ok);
+  EXPECT_EQ(before, after);
+  // Unreference the first target's data: the buffer shrinks by its bytes.
+  Json& prim = doc.json["meshes"][0]["primitives"][0];
+  size_t size = doc.buffers[0].size();
+  Json& acc = doc.json["accessors"][prim["targets"][0]["POSITION"].get<size_t>()];
+  size_t freed = doc.json["bufferViews"][acc["bufferView"].get<size_t>()]["byteLength"].get<size_t>();
+  acc.erase("bufferView");
+  ASSERT_TRUE(gltf::compact_buffers(&doc).ok);
+  EXPECT_LE(doc.buffers[0].size(), size - freed + 3);
+  EXPECT_EQ(&prim, &doc.json["meshes"][0]["primitives"][0]);  // references stay valid
+}
+
 TEST(Gltf, LongAnimationsAreChunked) {
   gltf::Document doc;
   ASSERT_TRUE(gltf::load_document(sample("wave-sheet.glb"), &doc).ok);  // 48 frames

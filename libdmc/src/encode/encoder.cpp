@@ -99,14 +99,20 @@ Status encode_exact(const Problem& pr, const Pca& pca, uint32_t n, int q8, const
     return Status::Error(std::string("internal error: own stream does not decode: ") +
                          (p.error_detail ? p.error_detail : dmc_result_string(r)));
   double e = pr.base_err_sq, mx = pr.base_max_err;
-  for (size_t i = 0; i < dec.size(); i += 3) {
-    double d2 = 0;
-    for (int a = 0; a < 3; ++a) {
-      double d = double(dec[i + a]) - pr.disp[i + a];
-      d2 += d * d;
+  const size_t frame = size_t(pr.V) * 3;
+  for (size_t f = 0; f < pr.T; ++f) {
+    const float* got = dec.data() + f * frame;
+    const float* target = pr.src_targets + f * frame;
+    for (size_t i = 0; i < frame; i += 3) {
+      double d2 = 0;
+      for (int a = 0; a < 3; ++a) {
+        double want = (double(pr.src_base[i + a]) + double(target[i + a])) - double(pr.src_dbase[i + a]);
+        double d = double(got[i + a]) - want;
+        d2 += d * d;
+      }
+      e += d2;
+      mx = std::max(mx, std::sqrt(d2));
     }
-    e += d2;
-    mx = std::max(mx, std::sqrt(d2));
   }
   if (!std::isfinite(e)) return Status::Error("decoded targets overflow float32: the data's scale is too large");
   out->err_sq = e;

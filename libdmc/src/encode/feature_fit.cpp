@@ -9,7 +9,7 @@
 
 namespace dmc {
 
-std::vector<int32_t> fit_features(const double* disp, uint32_t V, uint32_t T,
+std::vector<int32_t> fit_features(const float* disp, uint32_t V, uint32_t T,
                                   const CodedBasis& basis, int threads, std::vector<double>* real,
                                   std::vector<double>* gram_out) {
   const uint32_t N = basis.basis_size, D = 3 * T;
@@ -45,7 +45,7 @@ std::vector<int32_t> fit_features(const double* disp, uint32_t V, uint32_t T,
           for (uint32_t i = 0; i < b; ++i)
             for (uint32_t a = 0; a < 3; ++a)
               X(3 * t + a, i) =
-                  disp[(size_t(t) * V + v0 + i) * 3 + a] - double(basis.average[3 * t + a]);
+                  double(disp[(size_t(t) * V + v0 + i) * 3 + a]) - double(basis.average[3 * t + a]);
         Eigen::MatrixXd C = gram.solve(Wt * X.leftCols(b));  // N x b
         const double cap = double(kMaxCodedMagnitude);
         for (uint32_t i = 0; i < b; ++i)

@@ -14,7 +14,7 @@ namespace dmc {
 
 // Returns V x N integer features, row-major; optionally also the real-valued
 // optimum (V x N) and the Gram matrix W^T W (N x N) the rounding departs from.
-std::vector<int32_t> fit_features(const double* disp, uint32_t vertex_count,
+std::vector<int32_t> fit_features(const float* disp, uint32_t vertex_count,
                                   uint32_t target_count, const CodedBasis& basis, int threads,
                                   std::vector<double>* real = nullptr,
                                   std::vector<double>* gram = nullptr);

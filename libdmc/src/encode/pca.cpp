@@ -10,13 +10,14 @@ namespace {
 constexpr uint32_t kBlock = 2048;
 
 // Centred trajectories of vertices [v0, v0 + n) as columns.
-Eigen::MatrixXd centred_block(const double* disp, uint32_t V, uint32_t T,
+template <typename Scalar>
+Eigen::MatrixXd centred_block(const Scalar* disp, uint32_t V, uint32_t T,
                               const std::vector<double>& mean, uint32_t v0, uint32_t n) {
   Eigen::MatrixXd S(3 * T, n);
   for (uint32_t t = 0; t < T; ++t)
     for (uint32_t i = 0; i < n; ++i)
       for (uint32_t a = 0; a < 3; ++a)
-        S(3 * t + a, i) = disp[(size_t(t) * V + v0 + i) * 3 + a] - mean[3 * t + a];
+        S(3 * t + a, i) = double(disp[(size_t(t) * V + v0 + i) * 3 + a]) - mean[3 * t + a];
   return S;
 }
 
@@ -44,7 +45,8 @@ double Pca::truncation_sq(uint32_t n) const {
   return s;
 }
 
-Pca compute_pca(const double* disp, uint32_t V, uint32_t T, int threads) {
+template <typename Scalar>
+Pca compute_pca(const Scalar* disp, uint32_t V, uint32_t T, int threads) {
   Pca pca;
   const uint32_t D = 3 * T;
   pca.dim = D;
@@ -95,7 +97,8 @@ Pca compute_pca(const double* disp, uint32_t V, uint32_t T, int threads) {
   return pca;
 }
 
-std::vector<double> pca_coefficients(const Pca& pca, const double* disp, uint32_t V, uint32_t n) {
+template <typename Scalar>
+std::vector<double> pca_coefficients(const Pca& pca, const Scalar* disp, uint32_t V, uint32_t n) {
   std::vector<double> C(size_t(V) * n);
   const uint32_t T = pca.dim / 3;
   Eigen::MatrixXd E = pca.vectors.leftCols(n);
@@ -108,5 +111,10 @@ std::vector<double> pca_coefficients(const Pca& pca, const double* disp, uint32_
   }
   return C;
 }
+
+template Pca compute_pca<float>(const float*, uint32_t, uint32_t, int);
+template Pca compute_pca<double>(const double*, uint32_t, uint32_t, int);
+template std::vector<double> pca_coefficients<float>(const Pca&, const float*, uint32_t, uint32_t);
+template std::vector<double> pca_coefficients<double>(const Pca&, const double*, uint32_t, uint32_t);
 
 }  // namespace dmc

@@ -21,12 +21,14 @@ struct Pca {
   double truncation_sq(uint32_t n) const;
 };
 
-// |disp| is T x V x 3 (glTF target layout).
-Pca compute_pca(const double* disp, uint32_t vertex_count, uint32_t target_count, int threads);
+// |disp| is T x V x 3 (glTF target layout), float or double.
+template <typename Scalar>
+Pca compute_pca(const Scalar* disp, uint32_t vertex_count, uint32_t target_count, int threads);
 
 // Coefficients C = S^T E of every vertex on the first n components (V x n,
 // row-major), the feature vectors before quantisation.
-std::vector<double> pca_coefficients(const Pca& pca, const double* disp, uint32_t vertex_count,
+template <typename Scalar>
+std::vector<double> pca_coefficients(const Pca& pca, const Scalar* disp, uint32_t vertex_count,
                                      uint32_t n);
 
 }  // namespace dmc

@@ -46,11 +46,14 @@ void set_up(const MorphPrimitive& p, int threads, Problem* pr) {
   pr->threads = threads;
   const std::vector<float>& dbase = p.decoded_base.empty() ? p.base : p.decoded_base;
   pr->base = p.predictor_positions.empty() ? dbase : p.predictor_positions;
+  pr->src_base = p.base.data();
+  pr->src_targets = p.targets.data();
+  pr->src_dbase = dbase.data();
   pr->disp.resize(size_t(T) * V * 3);
   for (uint32_t t = 0; t < T; ++t)
     for (size_t i = 0; i < size_t(V) * 3; ++i) {
       size_t k = size_t(t) * V * 3 + i;
-      pr->disp[k] = (double(p.base[i]) + double(p.targets[k])) - double(dbase[i]);
+      pr->disp[k] = float((double(p.base[i]) + double(p.targets[k])) - double(dbase[i]));
     }
   for (uint32_t v = 0; v < V; ++v) {
     double e = 0;

@@ -17,7 +17,14 @@ namespace dmc {
 
 struct Problem {
   uint32_t V = 0, T = 0;
-  std::vector<double> disp;  // T x V x 3, original frames minus the decoded base
+  // T x V x 3, original frames minus the decoded base, in float: half the
+  // memory of the largest array, and its rounding (2^-24 of a displacement)
+  // is far below any quantisation step. The exact error is measured
+  // against the source frames.
+  std::vector<float> disp;
+  const float* src_base = nullptr;     // V x 3, the input's base
+  const float* src_targets = nullptr;  // T x V x 3, the input's targets
+  const float* src_dbase = nullptr;    // V x 3, the base as loaders decode it
   std::vector<float> base;   // V x 3, positions the decoder is given for prediction
   double base_err_sq = 0, base_max_err = 0;
   double denom_sq = 0;       // ||B - B~||^2 over all F frames

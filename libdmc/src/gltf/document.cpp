@@ -403,23 +403,29 @@ void drop_extension_if_unused(Json* root, const std::string& name) {
   }
 }
 
-Status serialise_document(const Document& doc, bool glb, std::vector<uint8_t>* out) {
-  Json root = doc.json;
+namespace {
+
+size_t append_aligned(std::vector<uint8_t>* bin, const uint8_t* data, size_t size) {
+  while (bin->size() % 4) bin->push_back(0);
+  size_t offset = bin->size();
+  bin->insert(bin->end(), data, data + size);
+  return offset;
+}
+
+// The bytes of every referenced bufferView, packed into one buffer, and the
+// views renumbered in |root|.
+Status pack_views(const Document& doc, Json* root_io, std::vector<uint8_t>* bin_out, Json* views_out) {
+  Json& root = *root_io;
+  std::vector<uint8_t>& bin = *bin_out;
+  Json& views = *views_out;
   const size_t nviews = root.contains("bufferViews") ? root["bufferViews"].size() : 0;
   std::set<int64_t> used;
   for_each_view_ref(root, [&](Json& ref) { used.insert(ref.get<int64_t>()); });
   for (int64_t u : used)
     if (u < 0 || size_t(u) >= nviews) return Status::Error("bufferView reference out of range");
-
-  std::vector<uint8_t> bin;
-  Json views = Json::array();
+  views = Json::array();
   std::vector<int64_t> remap(nviews, -1);
-  auto append = [&](const uint8_t* data, size_t size) {
-    while (bin.size() % 4) bin.push_back(0);
-    size_t offset = bin.size();
-    bin.insert(bin.end(), data, data + size);
-    return offset;
-  };
+  auto append = [&](const uint8_t* data, size_t size) { return append_aligned(&bin, data, size); };
   for (size_t i = 0; i < nviews; ++i) {
     if (!used.count(int64_t(i))) continue;
     const uint8_t* data;
@@ -433,6 +439,38 @@ Status serialise_document(const Document& doc, bool glb, std::vector<uint8_t>* o
     views.push_back(v);
   }
   for_each_view_ref(root, [&](Json& ref) { ref = remap[size_t(ref.get<int64_t>())]; });
+  return Status::Ok();
+}
+
+}  // namespace
+
+// In place, so that references into the document stay valid.
+Status compact_buffers(Document* doc) {
+  Json& root = doc->json;
+  std::vector<uint8_t> bin;
+  Json views;
+  Status st = pack_views(*doc, &root, &bin, &views);
+  if (!st.ok) return st;
+  if (views.empty()) {
+    root.erase("bufferViews");
+    root.erase("buffers");
+    doc->buffers.clear();
+  } else {
+    root["bufferViews"] = views;
+    root["buffers"] = Json::array({Json{{"byteLength", bin.size()}}});
+    doc->buffers.clear();
+    doc->buffers.push_back(std::move(bin));
+  }
+  return Status::Ok();
+}
+
+Status serialise_document(const Document& doc, bool glb, std::vector<uint8_t>* out) {
+  Json root = doc.json;
+  std::vector<uint8_t> bin;
+  Json views;
+  Status st = pack_views(doc, &root, &bin, &views);
+  if (!st.ok) return st;
+  auto append = [&](const uint8_t* data, size_t size) { return append_aligned(&bin, data, size); };
   for (const auto& kv : doc.uri_images) {
     Json& im = root["images"][size_t(kv.first)];
     size_t offset = append(kv.second.data(), kv.second.size());

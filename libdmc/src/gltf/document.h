@@ -45,6 +45,10 @@ const Json& member(const Json& obj, const char* key);
 Status save_document(const Document& doc, const std::string& path);
 
 // The same bytes save_document would write to |path|.
+// Keeps only the bytes some bufferView still refers to, in one buffer: the
+// encoder's way to free input data it has read and will not write back.
+Status compact_buffers(Document* doc);
+
 Status serialise_document(const Document& doc, bool glb, std::vector<uint8_t>* out);
 
 // Bytes of bufferView |index|, bounds-checked.

@@ -324,7 +324,7 @@ Status encode_attribute(const MorphPrimitive& mp, const EncodeOptions& o, uint32
   const bool chunked = bounds.size() > 2;
   const double energy = chunked ? frame_energy(mp) : 0.0;
   streams->clear();
-  decoded->assign(size_t(T) * V * 3, 0.0f);
+  decoded->clear();  // allocated after the first encode, which needs the memory more
   EncodeStats total;
   for (size_t c = 0; c + 1 < bounds.size(); ++c) {
     MorphPrimitive part = chunked ? slice(mp, bounds[c], bounds[c + 1]) : MorphPrimitive();
@@ -340,10 +340,10 @@ Status encode_attribute(const MorphPrimitive& mp, const EncodeOptions& o, uint32
     EncodeStats s;
     Status st = encode_morph(chunk, co, &stream, &s);
     if (!st.ok) return st;
-    std::vector<float> out;
-    st = decode_stream(stream.data(), stream.size(), mp.indices, base, V, chunk.target_count(), &out);
+    if (decoded->empty()) decoded->assign(size_t(T) * V * 3, 0.0f);
+    st = decode_stream(stream.data(), stream.size(), mp.indices, base, V, chunk.target_count(),
+                       decoded->data() + size_t(bounds[c]) * V * 3);
     if (!st.ok) return st;
-    std::copy(out.begin(), out.end(), decoded->begin() + long(size_t(bounds[c]) * V * 3));
     if (c == 0) {
       total = s;
     } else {
@@ -368,6 +368,26 @@ Status encode_attribute(const MorphPrimitive& mp, const EncodeOptions& o, uint32
   total.chunks = uint32_t(streams->size());
   *stats = total;
   return Status::Ok();
+}
+
+// Every target accessor the encoder has read is rewritten from memory later,
+// so a large input's target bytes can go now: they would otherwise sit
+// beside the encoder's own arrays for the whole encode.
+Status release_target_data(Document* doc, Json& prim, const TargetSet* sets) {
+  constexpr size_t kWorthIt = size_t(64) << 20;
+  size_t bytes = 0;
+  for (int i = 0; i < 3; ++i) bytes += sets[i].values.size() * sizeof(float);
+  if (bytes < kWorthIt) return Status::Ok();
+  Json& accessors = doc->json["accessors"];
+  for (Json& t : prim["targets"])
+    for (int i = 0; i < 3; ++i)
+      if (sets[i].present && t.contains(kTargetSemantics[i])) {
+        Json& acc = accessors[t[kTargetSemantics[i]].get<size_t>()];
+        acc.erase("bufferView");
+        acc.erase("byteOffset");
+        acc.erase("sparse");
+      }
+  return compact_buffers(doc);
 }
 
 // The extension's reference to the streams of one attribute: one index, or
@@ -445,6 +465,11 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
         if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
       }
 
+    if (morph) {
+      st = release_target_data(doc, prim, sets);
+      if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
+    }
+
     PrimitiveReport rep;
     rep.mesh = m;
     rep.primitive = p;
@@ -453,7 +478,7 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
     mp.vertex_count = V;
     mp.indices = base.triangles;
     mp.base = base.positions();
-    mp.targets = sets[0].values;
+    mp.targets = std::move(sets[0].values);  // the largest array: one copy only
     if (morph && V == 0) return Status::Error(where(m, p) + ": primitive has no vertices");
 
     BaseMesh decoded_base_mesh;
@@ -502,8 +527,8 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
         mp.base = reorder(mp.base, V, dr.source);
         mp.targets = reorder(mp.targets, V, dr.source);
         mp.decoded_base = dr.decoded.positions();
-        for (TargetSet& s : sets)
-          if (s.present) s.values = reorder(s.values, V, dr.source);
+        for (int i = 1; i < 3; ++i)
+          if (sets[i].present) sets[i].values = reorder(sets[i].values, V, dr.source);
       }
       write_draco(doc, prim, dr);
       decoded_base_mesh = std::move(dr.decoded);

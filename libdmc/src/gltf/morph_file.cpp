@@ -73,10 +73,8 @@ Status decode_streams(const Document& doc, const Json& prim, const std::string& 
       return Status::Error(std::string("dmc stream: ") + dmc_result_string(r) + ": " + (detail ? detail : ""));
     if (info.target_count > T - first)
       return Status::Error(semantic + " streams hold more targets than the primitive has");
-    std::vector<float> part;
-    st = decode_stream(data, size, triangles, base, V, info.target_count, &part);
+    st = decode_stream(data, size, triangles, base, V, info.target_count, out->data() + size_t(first) * V * 3);
     if (!st.ok) return st;
-    std::copy(part.begin(), part.end(), out->begin() + long(size_t(first) * V * 3));
     first += info.target_count;
   }
   if (first != T)
@@ -88,10 +86,11 @@ Status decode_streams(const Document& doc, const Json& prim, const std::string& 
 Status read_target_attribute(const Document& doc, const Json& prim, const std::string& semantic, uint32_t V,
                              std::vector<float>* out, bool* present) {
   const Json& targets = member(prim, "targets");
-  out->assign(targets.size() * size_t(V) * 3, 0.0f);
+  out->clear();  // stays empty when no target has |semantic|
   *present = false;
   for (size_t k = 0; k < targets.size(); ++k) {
     if (!targets[k].is_object() || !targets[k].contains(semantic)) continue;
+    if (!*present) out->assign(targets.size() * size_t(V) * 3, 0.0f);
     *present = true;
     int acc = targets[k][semantic].get<int>();
     AccessorInfo info;
@@ -185,7 +184,7 @@ void set_bounds(Json& accessor, const float* data, uint32_t V) {
 }
 
 Status decode_stream(const uint8_t* data, size_t size, const std::vector<uint32_t>& tris,
-                     const std::vector<float>& base, uint32_t V, uint32_t T, std::vector<float>* out) {
+                     const std::vector<float>& base, uint32_t V, uint32_t T, float* out) {
   dmc_info info;
   const char* detail = nullptr;
   dmc_result r = dmc_read_info(data, size, nullptr, &info, &detail);
@@ -195,13 +194,12 @@ Status decode_stream(const uint8_t* data, size_t size, const std::vector<uint32_
     return Status::Error("dmc stream is for " + std::to_string(info.vertex_count) + " vertices and " +
                          std::to_string(info.target_count) + " targets, the primitive has " +
                          std::to_string(V) + " and " + std::to_string(T));
-  out->assign(info.output_floats, 0.0f);
   dmc_decode_params p = {};
   p.indices = tris.data();
   p.index_count = tris.size();
   p.base_positions = base.data();
-  p.targets = out->data();
-  p.target_floats = out->size();
+  p.targets = out;
+  p.target_floats = info.output_floats;
   r = dmc_decode(data, size, &p);
   if (r != DMC_OK)
     return Status::Error(std::string("dmc stream: ") + dmc_result_string(r) + ": " +
@@ -351,6 +349,7 @@ Status extract_frames(const Document& doc, std::vector<MorphFrames>* out) {
     } else {
       bool present;
       st = read_target_attribute(doc, prim, "POSITION", f.vertex_count, &f.targets, &present);
+      if (st.ok && !present) f.targets.assign(size_t(f.target_count) * f.vertex_count * 3, 0.0f);
     }
     if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
     for (size_t n = 0; n < nodes.size(); ++n)

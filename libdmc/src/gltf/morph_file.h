@@ -26,7 +26,7 @@ bool has_position_targets(const Json& primitive);
 bool is_compressed(const Json& primitive);
 
 // T x V x 3 values of one target attribute (zeros for targets without it);
-// false in |present| if no target has it.
+// false in |present| and nothing in |out| if no target has it.
 Status read_target_attribute(const Document& doc, const Json& primitive, const std::string& semantic,
                              uint32_t vertex_count, std::vector<float>* out, bool* present);
 
@@ -43,9 +43,9 @@ Status decode_streams(const Document& doc, const Json& primitive, const std::str
                       const std::vector<uint32_t>& triangles, const std::vector<float>& base, uint32_t vertex_count,
                       uint32_t target_count, std::vector<float>* out);
 
+// Decodes one stream into |out|, target_count x vertex_count x 3 floats.
 Status decode_stream(const uint8_t* data, size_t size, const std::vector<uint32_t>& triangles,
-                     const std::vector<float>& base, uint32_t vertex_count, uint32_t target_count,
-                     std::vector<float>* out);
+                     const std::vector<float>& base, uint32_t vertex_count, uint32_t target_count, float* out);
 
 // Sets an accessor's min/max to the exact bounds of V x 3 floats.
 void set_bounds(Json& accessor, const float* data, uint32_t vertex_count);
