@@ -8,13 +8,20 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 jobs=$(nproc)
-ctest --test-dir build -j"$jobs" --output-on-failure
 
+# Node and the npm packages first: the native suite's Validator test runs
+# the Khronos glTF-Validator from viewer-sample/node_modules.
 if [ "${DMC_SKIP_WEB:-0}" != 1 ]; then
   if ! command -v npm >/dev/null 2>&1; then
     SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
     $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq nodejs npm >/dev/null
   fi
+  [ -d viewer-sample/node_modules/gltf-validator ] || (cd viewer-sample && npm ci --no-audit --no-fund)
+fi
+
+ctest --test-dir build -j"$jobs" --output-on-failure
+
+if [ "${DMC_SKIP_WEB:-0}" != 1 ]; then
   DMC="$PWD/build/converter/dmc" viewer-sample/run-tests.sh
 fi
 
