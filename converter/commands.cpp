@@ -35,11 +35,6 @@ const char* strategy_name(uint32_t s) {
 }
 const char* cost_name(uint32_t c) { return c == 0 ? "length" : "entropy"; }
 
-uint64_t vertex_frames(const std::vector<gltf::MorphFrames>& frames) {
-  uint64_t n = 0;
-  for (const auto& f : frames) n += uint64_t(f.vertex_count) * (f.target_count + 1);
-  return n;
-}
 
 }  // namespace
 
@@ -240,8 +235,13 @@ int run_encode(const EncodeArgs& a) {
       std::string out = a.out_dir.empty() ? a.output : output_in_dir(a.out_dir, a.inputs[i]);
       FileResult r;
       try {
-        r = out == a.inputs[i] ? FileResult{a.inputs[i], out, Status::Error("output would overwrite the input")}
-                               : encode_file(a.inputs[i], out, mine);
+        if (out == a.inputs[i]) {
+          r.input = a.inputs[i];
+          r.output = out;
+          r.status = Status::Error(a.inputs[i] + ": the output would overwrite the input");
+        } else {
+          r = encode_file(a.inputs[i], out, mine);
+        }
       } catch (const std::exception& ex) {  // a JSON value of the wrong type: main's handler is not on this thread
         r.input = a.inputs[i];
         r.output = out;
