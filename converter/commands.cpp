@@ -123,8 +123,11 @@ Json result_json(const FileResult& r) {
       e.update({{"vertices", s.vertex_count}, {"frames", s.target_count + 1}, {"basis_size", s.basis_size},
                 {"quant_bits", s.quant_bits}, {"quant_step", s.quant_step}, {"kg_error_pct", s.kg_error_pct},
                 {"max_error", s.max_error}, {"stream_bytes", s.stream_bytes}, {"section_bytes", sections(s)},
-                {"exact_encodes", s.exact_encodes},
-                {"seconds", {{"pca", s.seconds_pca}, {"search", s.seconds_search}, {"final", s.seconds_final}}}});
+                {"exact_encodes", s.exact_encodes}, {"chunks", s.chunks},
+                {"seconds",
+                 {{"plan_pca", p.seconds_plan_pca}, {"plan_search", p.seconds_plan_search}, {"draco", p.seconds_draco},
+                  {"pca", s.seconds_pca}, {"search", s.seconds_search}, {"final", s.seconds_final},
+                  {"total", p.seconds_total}}}});
     }
     for (const auto& x : p.extra)
       e["streams"][x.first] = {{"stream_bytes", x.second.stream_bytes}, {"kg_error_pct", x.second.kg_error_pct},

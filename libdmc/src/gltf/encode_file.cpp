@@ -1,5 +1,6 @@
 #include "encode_file.h"
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -471,6 +472,10 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
     }
 
     PrimitiveReport rep;
+    const auto started = std::chrono::steady_clock::now();
+    auto since = [](std::chrono::steady_clock::time_point t) {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+    };
     rep.mesh = m;
     rep.primitive = p;
     const double share = double(V) * double(member(prim, "targets").size() + 1);
@@ -499,6 +504,8 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
             plan_options.error_pct = o.codec.error_pct * std::sqrt(double(bounds[1]) / double(T) * frame_energy(mp) /
                                                                    std::max(frame_energy(first), 1e-300));
           st = encode_morph(bounds.size() > 2 ? first : mp, plan_options, &none, &ps);
+          rep.seconds_plan_pca = ps.seconds_pca;
+          rep.seconds_plan_search = ps.seconds_search;
           if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
           plan = ps.plan;
           ds.position_bits = bits_for_step(position_range(base), base_step(ps, o.draco_step_scale));
@@ -517,7 +524,9 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
         }
       }
       DracoResult dr;
+      const auto draco_started = std::chrono::steady_clock::now();
       st = encode_draco(base, ds, &dr);
+      rep.seconds_draco = since(draco_started);
       if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
       rep.draco_bytes = dr.bytes.size();
       rep.draco_position_bits = ds.position_bits;
@@ -534,6 +543,7 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
       decoded_base_mesh = std::move(dr.decoded);
     }
     if (!morph) {
+      rep.seconds_total = since(started);
       report->primitives.push_back(rep);
       continue;
     }
@@ -616,6 +626,7 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
         for (auto it = ext["attributes"].begin(); it != ext["attributes"].end(); ++it) sems.push_back(it.key());
       compact_prims.push_back({m, p, sems});
     }
+    rep.seconds_total = since(started);
     report->primitives.push_back(rep);
     any_dmc = true;
   }

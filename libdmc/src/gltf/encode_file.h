@@ -41,6 +41,10 @@ struct PrimitiveReport {
   uint64_t draco_bytes = 0;        // base mesh, when written with Draco here
   int draco_position_bits = 0;
   std::vector<std::pair<std::string, EncodeStats>> extra;  // NORMAL/TANGENT streams
+  // Wall time: the plan on the raw base (Draco path), the Draco encode
+  // (with its vertex-map probes), and the whole primitive; stats has the
+  // final encode's own split.
+  double seconds_plan_pca = 0, seconds_plan_search = 0, seconds_draco = 0, seconds_total = 0;
 };
 
 struct EncodeReport {
