@@ -9,7 +9,8 @@
 // Checked: failures are Status errors with a one-line message or
 // exceptions of the JSON library (which the command line reports as
 // "malformed input"), never crashes, sanitizer reports or huge allocations;
-// files the converter writes load again, and an encoded file decodes.
+// files the converter writes load again, and when the input's frames could
+// be read (or it decoded), the encoded file's can (it decodes).
 #include <cstdint>
 #include <cstring>
 #include <exception>
@@ -89,13 +90,17 @@ void run(const uint8_t* data, size_t size) {
 
   // What `dmc compare` reads.
   std::vector<gltf::MorphFrames> frames;
-  FUZZ_CHECK(one_line(gltf::extract_frames(doc, &frames)));
+  st = gltf::extract_frames(doc, &frames);
+  FUZZ_CHECK(one_line(st));
+  const bool frames_ok = st.ok;
 
   // `dmc decode`: the plain file it writes loads again.
+  bool decode_ok = false;
   {
     gltf::Document d = doc;
     st = gltf::decode_document(&d);
     FUZZ_CHECK(one_line(st));
+    decode_ok = st.ok;
     if (st.ok) {
       std::vector<uint8_t> bytes;
       st = gltf::serialise_document(d, true, &bytes);
@@ -125,13 +130,15 @@ void run(const uint8_t* data, size_t size) {
   Status b = gltf::parse_document(bytes, kNoDir, &back);
   if (!b.ok) std::fprintf(stderr, "encoded file does not load: %s\n", b.message.c_str());
   FUZZ_CHECK(b.ok);
+  // What worked on the input works on the output (primitives the converter
+  // leaves as they are may stay broken).
   std::vector<gltf::MorphFrames> f2;
   b = gltf::extract_frames(back, &f2);
-  if (!b.ok) std::fprintf(stderr, "encoded file has no frames: %s\n", b.message.c_str());
-  FUZZ_CHECK(b.ok);
+  if (frames_ok && !b.ok) std::fprintf(stderr, "encoded file has no frames: %s\n", b.message.c_str());
+  FUZZ_CHECK(!frames_ok || b.ok);
   b = gltf::decode_document(&back);
-  if (!b.ok) std::fprintf(stderr, "encoded file does not decode: %s\n", b.message.c_str());
-  FUZZ_CHECK(b.ok);
+  if (decode_ok && !b.ok) std::fprintf(stderr, "encoded file does not decode: %s\n", b.message.c_str());
+  FUZZ_CHECK(!decode_ok || b.ok);
 }
 
 }  // namespace
