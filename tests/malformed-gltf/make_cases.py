@@ -24,8 +24,11 @@ import make_gltf_seeds as seeds  # noqa: E402
 CASES = []
 
 
-def case(name, data, expect, command="encode", note=""):
-    CASES.append({"file": name, "command": command, "message": expect, "about": note})
+def case(name, data, expect, command="encode", note="", args=""):
+    c = {"file": name, "command": command, "message": expect, "about": note}
+    if args:
+        c["args"] = args
+    CASES.append(c)
     with open(os.path.join(OUT, name), "wb") as f:
         f.write(data)
 
@@ -196,6 +199,18 @@ def main():
         struct.pack_into("<f", b.bin, v["byteOffset"] + 8, float("inf"))
     case("position-infinite.glb", edit(inf_position), "infinity", note="an infinite base position")
 
+    case("position-nan-draco-bits.glb", edit(nan_position), "NaN or infinity", args="--draco-position-bits 12",
+         note="a NaN base position with the Draco bits given (Draco is reached before the encoder's checks)")
+
+    def nan_normal_static(j, b):
+        p = prim(j)
+        del p["targets"]
+        a = j["accessors"][p["attributes"]["NORMAL"]]
+        v = j["bufferViews"][a["bufferView"]]
+        struct.pack_into("<f", b.bin, v["byteOffset"] + 20, float("nan"))
+    case("draco-all-nan-normal.glb", edit(nan_normal_static, "normals"), "NORMAL contains NaN", args="--draco-all",
+         note="a static mesh with a NaN normal, Draco-compressed with --draco-all (crashed Draco)")
+
     def nan_target(j, b):
         a = j["accessors"][prim(j)["targets"][2]["POSITION"]]
         v = j["bufferViews"][a["bufferView"]]
@@ -266,7 +281,7 @@ def main():
 
     with open(os.path.join(OUT, "manifest.json"), "w") as f:
         json.dump({"about": "Broken inputs for the dmc command: each must fail with exit status 1, one line "
-                            "'dmc: error: ...' on stderr containing 'message' (or one of its '|'-separated alternatives), and no output file. Written by "
+                            "'dmc: error: ...' on stderr containing 'message' (or one of its '|'-separated alternatives), and no output file; 'args' are added to the command. Written by "
                             "make_cases.py.", "cases": CASES}, f, indent=1)
         f.write("\n")
     print(len(CASES), "cases")

@@ -73,6 +73,7 @@ TEST(MalformedGltf, RefusedClearlyWithNoOutput) {
     std::string args = command + " " + file;
     if (command == "encode") args += " -o " + out + " --bits 4 --basis 2 --threads 1";
     if (command == "decode") args += " -o " + out;
+    if (c.contains("args")) args += " " + c["args"].get<std::string>();
     CliRun r = run(args, tmp);
     EXPECT_EQ(r.status, 1) << r.err;
     EXPECT_TRUE(one_error_line(r.err)) << r.err;

@@ -305,8 +305,11 @@ Status read_base_mesh(const Document& doc, const Json& prim, BaseMesh* out) {
 }
 
 Status encode_draco(const BaseMesh& in, const DracoSettings& s, DracoResult* out) {
-  // Draco quantises over the bounding box in float32: a box wider than
-  // float's range crashes it.
+  // Draco quantises over bounding boxes in float32: NaN, infinity or a box
+  // wider than float's range crashes it.
+  for (const VertexAttribute& a : in.attributes)
+    for (double v : a.values)
+      if (!std::isfinite(v)) return Status::Error(a.semantic + " contains NaN or infinity");
   if (!(position_range(in) < 1e38)) return Status::Error("positions span more than Draco can quantise; use --base raw");
   BuiltMesh final_mesh;
   build(in, false, &final_mesh);
