@@ -307,10 +307,18 @@ Status decode_document(Document* doc, bool expand_draco) {
         std::vector<uint8_t> bytes(stride * 4);
         std::memcpy(bytes.data(), decoded.data() + k * stride, bytes.size());
         // A fresh accessor per target: compressed targets may share one.
-        Json acc = doc->json["accessors"][targets[k][sem].get<size_t>()];
+        const Json& accessors = member(doc->json, "accessors");
+        const Json& ref = targets[k][sem];
+        if (!ref.is_number_integer() || ref.get<int64_t>() < 0 || ref.get<uint64_t>() >= accessors.size())
+          return Status::Error(where(m, p) + ": target " + std::to_string(k) + " " + sem + " names no accessor");
+        Json acc = accessors[ref.get<size_t>()];
         acc["bufferView"] = add_buffer_view(doc, bytes);
         acc.erase("byteOffset");
+        acc.erase("sparse");
+        acc.erase("normalized");
         acc["componentType"] = 5126;
+        acc["type"] = "VEC3";
+        acc["count"] = base.vertex_count;
         set_bounds(acc, decoded.data() + k * stride, base.vertex_count);
         doc->json["accessors"].push_back(acc);
         targets[k][sem] = doc->json["accessors"].size() - 1;
