@@ -278,6 +278,12 @@ def main():
                     b"\xff" * 16
                 case("draco-garbage.glb", bytes(dat), "Draco", command="decode",
                      note="a Draco buffer with garbage in it")
+                far = json.loads(json.dumps(j))
+                prim(far)["attributes"]["POSITION"] = 200000000
+                case("draco-attribute-accessor-missing.glb",
+                     glb_with_json(json.dumps(far).encode(), bytes(data[20 + jlen + 8:])), "names no accessor",
+                     command="decode", note="a Draco primitive's POSITION names accessor 2e8 (grew the accessor "
+                                            "array, then read past a table)")
 
     with open(os.path.join(OUT, "manifest.json"), "w") as f:
         json.dump({"about": "Broken inputs for the dmc command: each must fail with exit status 1, one line "

@@ -248,7 +248,10 @@ void drop_unreferenced_accessors(Json& root) {
       remap[i] = int64_t(kept.size());
       kept.push_back(root["accessors"][i]);
     }
-  for_each_accessor_ref(root, [&](Json& r) { r = remap[size_t(r.get<int64_t>())]; });
+  for_each_accessor_ref(root, [&](Json& r) {
+    int64_t i = r.get<int64_t>();
+    if (i >= 0 && size_t(i) < n) r = remap[size_t(i)];  // dangling ones stay dangling (i >= n > new count)
+  });
   root["accessors"] = kept;
 }
 

@@ -256,6 +256,8 @@ Status expand_draco_primitive(Document* doc, Json& prim) {
   for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
     const VertexAttribute* a = base.find(it.key());
     if (!a) continue;
+    if (!it->is_number_integer() || it->get<int64_t>() < 0 || it->get<uint64_t>() >= accessors.size())
+      return Status::Error(it.key() + " names no accessor");
     Json& acc = accessors[it->get<size_t>()];
     if (acc.contains("bufferView")) continue;
     int type = acc.value("componentType", 5126);
