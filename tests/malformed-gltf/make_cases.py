@@ -284,6 +284,11 @@ def main():
                      glb_with_json(json.dumps(far).encode(), bytes(data[20 + jlen + 8:])), "names no accessor",
                      command="decode", note="a Draco primitive's POSITION names accessor 2e8 (grew the accessor "
                                             "array, then read past a table)")
+                far = json.loads(json.dumps(j))
+                prim(far)["indices"] = 300000000
+                case("draco-indices-accessor-missing.glb",
+                     glb_with_json(json.dumps(far).encode(), bytes(data[20 + jlen + 8:])), "name no accessor",
+                     command="decode", note="a Draco primitive's indices name accessor 3e8 (grew the accessor array)")
 
     with open(os.path.join(OUT, "manifest.json"), "w") as f:
         json.dump({"about": "Broken inputs for the dmc command: each must fail with exit status 1, one line "

@@ -268,8 +268,12 @@ Status expand_draco_primitive(Document* doc, Json& prim) {
   int type = base.vertex_count <= 65535 ? 5123 : 5125;
   Json ia = {{"bufferView", add_buffer_view(doc, pack_values(idx, type))}, {"componentType", type},
              {"count", idx.size()}, {"type", "SCALAR"}};
-  if (prim.contains("indices")) accessors[prim["indices"].get<size_t>()] = ia;
-  else {
+  if (prim.contains("indices")) {
+    const Json& ref = prim["indices"];
+    if (!ref.is_number_integer() || ref.get<int64_t>() < 0 || ref.get<uint64_t>() >= accessors.size())
+      return Status::Error("indices name no accessor");
+    accessors[ref.get<size_t>()] = ia;
+  } else {
     accessors.push_back(ia);
     prim["indices"] = accessors.size() - 1;
   }
