@@ -287,7 +287,7 @@ def main():
                 far = json.loads(json.dumps(j))
                 prim(far)["indices"] = 300000000
                 case("draco-indices-accessor-missing.glb",
-                     glb_with_json(json.dumps(far).encode(), bytes(data[20 + jlen + 8:])), "name no accessor",
+                     glb_with_json(json.dumps(far).encode(), bytes(data[20 + jlen + 8:])), "accessor out of bounds|name no accessor",
                      command="decode", note="a Draco primitive's indices name accessor 3e8 (grew the accessor array)")
 
     with open(os.path.join(OUT, "manifest.json"), "w") as f:
