@@ -260,8 +260,14 @@ Status expand_draco_primitive(Document* doc, Json& prim) {
       return Status::Error(it.key() + " names no accessor");
     Json& acc = accessors[it->get<size_t>()];
     if (acc.contains("bufferView")) continue;
-    int type = acc.value("componentType", 5126);
-    acc["bufferView"] = add_buffer_view(doc, pack_values(a->values, type));
+    // The accessor must describe the bytes written, which are Draco's, not
+    // whatever the input's accessor claimed.
+    static const char* kTypes[] = {"SCALAR", "VEC2", "VEC3", "VEC4"};
+    if (a->components < 1 || a->components > 4)
+      return Status::Error(it.key() + ": Draco attribute with " + std::to_string(a->components) + " components");
+    acc["bufferView"] = add_buffer_view(doc, pack_values(a->values, a->component_type));
+    acc["componentType"] = a->component_type;
+    acc["type"] = kTypes[a->components - 1];
     acc["count"] = base.vertex_count;
   }
   std::vector<double> idx(base.triangles.begin(), base.triangles.end());
