@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "dmc/dmc_decode.h"
+#include "draco/compression/decode.h"
 #include "gltf/accessor.h"
 #include "gltf/compare.h"
 #include "gltf/document.h"
@@ -111,6 +113,74 @@ TEST(Gltf, EncodedFileLayout) {
   ASSERT_TRUE(gltf::compare_frames(fo, fc, &c).ok);
   EXPECT_LE(c.error.kg_pct(), 0.05);
   EXPECT_NEAR(c.error.kg_pct(), report.primitives[0].stats.kg_error_pct, 1e-4);
+}
+
+// The dmc stream follows the vertices and triangles a Draco decoder makes of
+// the file, not the encoder's input: decode the Draco buffer with Draco
+// alone, the stream with the C API alone, add them up and compare with the
+// original frames. Draco reorders the vertices, so the match is by trajectory.
+TEST(Gltf, DracoBaseDecodedIndependently) {
+  for (const char* name : {"blob-moon.glb", "wave-sheet.glb", "bending-tube.glb"}) {
+    SCOPED_TRACE(name);
+    gltf::Document orig;
+    ASSERT_TRUE(gltf::load_document(sample(name), &orig).ok);
+    gltf::Document doc = orig;
+    gltf::FileOptions o;
+    o.codec.error_pct = 0.05;
+    gltf::EncodeReport report;
+    ASSERT_TRUE(gltf::encode_document(&doc, o, &report).ok);
+    std::vector<uint8_t> bytes;
+    ASSERT_TRUE(gltf::serialise_document(doc, true, &bytes).ok);
+    gltf::Document back;
+    ASSERT_TRUE(gltf::parse_document(bytes, "", &back).ok);
+    const Json& prim = back.json["meshes"][0]["primitives"][0];
+    const Json& dext = prim["extensions"][gltf::kDraco];
+    const Json& mext = prim["extensions"][gltf::kExtension];
+    ASSERT_TRUE(mext["bufferView"].is_number_integer()) << "one chunk expected";
+
+    const uint8_t* data;
+    size_t size;
+    ASSERT_TRUE(gltf::buffer_view_bytes(back, dext["bufferView"].get<int>(), &data, &size).ok);
+    draco::DecoderBuffer buf;
+    buf.Init(reinterpret_cast<const char*>(data), size);
+    draco::Decoder decoder;
+    auto decoded = decoder.DecodeMeshFromBuffer(&buf);
+    ASSERT_TRUE(decoded.ok()) << decoded.status().error_msg();
+    const draco::Mesh& mesh = *decoded.value();
+    const draco::PointAttribute* pos = mesh.GetAttributeByUniqueId(dext["attributes"]["POSITION"].get<uint32_t>());
+    ASSERT_NE(pos, nullptr);
+    gltf::MorphFrames cand;
+    cand.vertex_count = mesh.num_points();
+    cand.base.resize(size_t(cand.vertex_count) * 3);
+    for (uint32_t v = 0; v < cand.vertex_count; ++v)
+      ASSERT_TRUE((pos->ConvertValue<float, 3>(pos->mapped_index(draco::PointIndex(v)), &cand.base[v * 3])));
+    for (draco::FaceIndex f(0); f < mesh.num_faces(); ++f)
+      for (int c = 0; c < 3; ++c) cand.triangles.push_back(mesh.face(f)[c].value());
+
+    ASSERT_TRUE(gltf::buffer_view_bytes(back, mext["bufferView"].get<int>(), &data, &size).ok);
+    dmc_info info;
+    const char* msg = nullptr;
+    ASSERT_EQ(dmc_read_info(data, size, nullptr, &info, &msg), DMC_OK) << msg;
+    ASSERT_EQ(info.vertex_count, cand.vertex_count);
+    cand.target_count = info.target_count;
+    cand.targets.resize(info.output_floats);
+    dmc_decode_params p = {};
+    p.indices = cand.triangles.data();
+    p.index_count = cand.triangles.size();
+    p.base_positions = cand.base.data();
+    p.targets = cand.targets.data();
+    p.target_floats = info.output_floats;
+    ASSERT_EQ(dmc_decode(data, size, &p), DMC_OK) << p.error_detail;
+
+    std::vector<gltf::MorphFrames> fo;
+    ASSERT_TRUE(gltf::extract_frames(orig, &fo).ok);
+    ASSERT_EQ(fo.size(), 1u);
+    std::copy(fo[0].transform, fo[0].transform + 16, cand.transform);
+    gltf::Comparison c;
+    ASSERT_TRUE(gltf::compare_frames(fo, {cand}, &c).ok);
+    EXPECT_LE(c.error.kg_pct(), 0.05);
+    EXPECT_NEAR(c.error.kg_pct(), report.primitives[0].stats.kg_error_pct, 1e-4);
+  }
 }
 
 // Compaction keeps every byte still referred to and drops the rest.
