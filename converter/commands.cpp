@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <map>
 #include <mutex>
+#include <set>
 #include <thread>
 #include <nlohmann/json.hpp>
 
@@ -322,6 +323,31 @@ int run_compare(const CompareArgs& a) {
   return 0;
 }
 
+// Where a file's bytes go: JSON, Draco buffers, dmc streams by section and
+// the rest (other binary data and GLB framing). A .gltf's JSON holds any
+// embedded buffers itself, so "other" is left out there.
+Json file_breakdown(const gltf::Document& doc, const std::vector<gltf::StreamRef>& streams, const Json& prims) {
+  std::set<int64_t> draco_views;
+  gltf::for_each_primitive(doc.json, [&](int, int, const Json& prim) {
+    const Json& d = gltf::member(gltf::member(prim, "extensions"), gltf::kDraco);
+    if (d.is_object() && d.value("bufferView", Json()).is_number_integer()) draco_views.insert(d["bufferView"].get<int64_t>());
+    return Status::Ok();
+  });
+  uint64_t draco = 0, dmc = 0;
+  const Json& views = gltf::member(doc.json, "bufferViews");
+  for (int64_t v : draco_views)
+    if (v >= 0 && size_t(v) < views.size() && views[size_t(v)].is_object())
+      draco += views[size_t(v)].value("byteLength", uint64_t(0));
+  for (const auto& s : streams) dmc += s.size;
+  Json sections = {{"header", 0}, {"average", 0}, {"basis", 0}, {"flags", 0}, {"residuals", 0}};
+  for (const Json& p : prims)
+    for (auto it = sections.begin(); it != sections.end(); ++it) *it = it->get<uint64_t>() + p["section_bytes"][it.key()].get<uint64_t>();
+  Json j = {{"json", doc.json_bytes}, {"draco", draco}, {"dmc", dmc}, {"dmc_sections", sections}};
+  uint64_t known = doc.json_bytes + draco + dmc;
+  if (doc.from_glb && known <= doc.file_bytes) j["other"] = doc.file_bytes - known;
+  return j;
+}
+
 int run_info(const InfoArgs& a) {
   gltf::Document doc;
   Status st = gltf::load_document(a.file, &doc);
@@ -351,13 +377,22 @@ int run_info(const InfoArgs& a) {
                                               std::to_string(info.bitstream_minor)},
                     {"stream_bytes", s.size}, {"section_bytes", sec}});
   }
+  Json parts = file_breakdown(doc, streams, list);
   if (a.json) {
-    Json j = {{"file_bytes", doc.file_bytes}, {"primitives", list}};
+    Json j = {{"file_bytes", doc.file_bytes}, {"file_sections", parts}, {"primitives", list}};
     std::printf("%s\n", j.dump().c_str());
     return 0;
   }
   std::printf("%s: %llu bytes, %zu dmc stream(s)\n", a.file.c_str(), (unsigned long long)doc.file_bytes,
               streams.size());
+  const Json& ds = parts["dmc_sections"];
+  std::printf("  JSON %llu, Draco %llu, dmc %llu (average %llu, basis %llu, flags %llu, residuals %llu, headers %llu)",
+              (unsigned long long)parts["json"].get<uint64_t>(), (unsigned long long)parts["draco"].get<uint64_t>(),
+              (unsigned long long)parts["dmc"].get<uint64_t>(), (unsigned long long)ds["average"].get<uint64_t>(),
+              (unsigned long long)ds["basis"].get<uint64_t>(), (unsigned long long)ds["flags"].get<uint64_t>(),
+              (unsigned long long)ds["residuals"].get<uint64_t>(), (unsigned long long)ds["header"].get<uint64_t>());
+  if (parts.contains("other")) std::printf(", other binary and GLB framing %llu", (unsigned long long)parts["other"].get<uint64_t>());
+  std::printf("\n");
   for (const Json& p : list) {
     const Json& sec = p["section_bytes"];
     std::printf("mesh %d primitive %d %s: V=%u F=%u N=%u k=%.2f %s/%s, %llu bytes: header %llu, "

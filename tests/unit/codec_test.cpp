@@ -185,7 +185,9 @@ TEST(Codec, UnreachableTargetIsReportedClearly) {
   o.error_pct = 1e-7;
   std::vector<uint8_t> stream;
   Status st = encode_morph(m, o, &stream, nullptr);
-  if (!st.ok) EXPECT_NE(st.message.find("error target"), std::string::npos) << st.message;
+  if (!st.ok) {
+    EXPECT_NE(st.message.find("error target"), std::string::npos) << st.message;
+  }
 }
 
 TEST(Codec, RejectsBadInput) {

@@ -291,6 +291,16 @@ TEST(Cli, CompareAndInfoJson) {
     EXPECT_TRUE(p["section_bytes"].contains(key)) << key;
   EXPECT_EQ(p["strategy"], "s2");
   EXPECT_EQ(p["cost"], "entropy");
+  // Where the file's bytes go adds up to the file.
+  const Json& parts = i["file_sections"];
+  EXPECT_GT(parts["draco"].get<uint64_t>(), 0u);
+  EXPECT_EQ(parts["dmc"].get<uint64_t>(), p["stream_bytes"].get<uint64_t>());
+  uint64_t sections = 0;
+  for (const Json& v : parts["dmc_sections"]) sections += v.get<uint64_t>();
+  EXPECT_EQ(sections, parts["dmc"].get<uint64_t>());
+  EXPECT_EQ(parts["json"].get<uint64_t>() + parts["draco"].get<uint64_t>() + parts["dmc"].get<uint64_t>() +
+                parts["other"].get<uint64_t>(),
+            i["file_bytes"].get<uint64_t>());
   // A plain candidate is compared too; against itself the error is zero.
   ASSERT_EQ(run("compare " + sample("bending-tube.glb") + " " + sample("bending-tube.glb") + " --json", &out), 0);
   EXPECT_EQ(Json::parse(out)["kg_error_pct"].get<double>(), 0.0);

@@ -272,6 +272,7 @@ Status parse_document(std::vector<uint8_t> file, const std::string& dir, Documen
   std::string text;
   Status st = json_text(file, &doc->from_glb, &text);
   if (!st.ok) return st;
+  doc->json_bytes = doc->from_glb ? text.size() : file.size();
   if (json_depth(text) > kMaxJsonDepth)
     return Status::Error("JSON nested more than " + std::to_string(kMaxJsonDepth) + " levels deep");
   st = expand_meshopt(&file);

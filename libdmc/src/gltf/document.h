@@ -25,6 +25,7 @@ struct Document {
   std::map<int, std::string> uri_image_mime;
   bool from_glb = false;
   uint64_t file_bytes = 0;
+  uint64_t json_bytes = 0;  // JSON chunk of a GLB (padding included), or the whole .gltf
 };
 
 Status load_document(const std::string& path, Document* doc);
