@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <set>
 
 #include "accessor.h"
 
@@ -253,13 +254,23 @@ Status expand_draco_primitive(Document* doc, Json& prim) {
   Status st = read_base_mesh(*doc, prim, &base);
   if (!st.ok) return st;
   Json& accessors = doc->json["accessors"];
+  std::set<size_t> written;
   for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
     const VertexAttribute* a = base.find(it.key());
     if (!a) continue;
     if (!it->is_number_integer() || it->get<int64_t>() < 0 || it->get<uint64_t>() >= accessors.size())
       return Status::Error(it.key() + " names no accessor");
-    Json& acc = accessors[it->get<size_t>()];
-    if (acc.contains("bufferView")) continue;
+    size_t index = it->get<size_t>();
+    if (accessors[index].contains("bufferView")) continue;
+    // An accessor this primitive names twice gets a copy per use: one set of
+    // bytes cannot be both.
+    if (written.count(index)) {
+      accessors.push_back(accessors[index]);
+      index = accessors.size() - 1;
+      *it = index;
+    }
+    written.insert(index);
+    Json& acc = accessors[index];
     // The accessor must describe the bytes written, which are Draco's, not
     // whatever the input's accessor claimed.
     static const char* kTypes[] = {"SCALAR", "VEC2", "VEC3", "VEC4"};
@@ -278,7 +289,12 @@ Status expand_draco_primitive(Document* doc, Json& prim) {
     const Json& ref = prim["indices"];
     if (!ref.is_number_integer() || ref.get<int64_t>() < 0 || ref.get<uint64_t>() >= accessors.size())
       return Status::Error("indices name no accessor");
-    accessors[ref.get<size_t>()] = ia;
+    if (written.count(ref.get<size_t>())) {
+      accessors.push_back(ia);
+      prim["indices"] = accessors.size() - 1;
+    } else {
+      accessors[ref.get<size_t>()] = ia;
+    }
   } else {
     accessors.push_back(ia);
     prim["indices"] = accessors.size() - 1;
