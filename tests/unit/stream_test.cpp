@@ -6,6 +6,7 @@
 #include <chrono>
 #include <random>
 
+#include "common/crc32.h"
 #include "common/format.h"
 #include "common/stream_header.h"
 #include "dmc/dmc_decode.h"
@@ -43,6 +44,26 @@ struct Fixture {
     return r;
   }
 };
+
+// zlib's CRC-32, whatever the lengths and alignments the 8-byte slices meet.
+TEST(Stream, Crc32MatchesZlib) {
+  const char* check = "123456789";
+  EXPECT_EQ(crc32_update(0, reinterpret_cast<const uint8_t*>(check), 9), 0xCBF43926u);
+  std::vector<uint8_t> bytes(768);
+  for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = uint8_t(i);
+  EXPECT_EQ(crc32_update(0, bytes.data(), bytes.size()), 0xB0C0DF2Au);  // zlib.crc32(bytes(range(256)) * 3)
+  for (size_t split = 0; split <= 40; ++split)
+    for (size_t off = 0; off < 8; ++off) {
+      uint32_t c = crc32_update(0, bytes.data() + off, split);
+      c = crc32_update(c, bytes.data() + off + split, 700 - split);
+      uint32_t bytewise = ~0u;
+      for (size_t i = off; i < off + 700; ++i) {
+        bytewise ^= bytes[i];
+        for (int k = 0; k < 8; ++k) bytewise = (bytewise & 1) ? 0xEDB88320u ^ (bytewise >> 1) : bytewise >> 1;
+      }
+      EXPECT_EQ(c, ~bytewise) << split << " " << off;
+    }
+}
 
 TEST(Stream, DecodesItself) {
   Fixture f;

@@ -90,8 +90,14 @@ DMC_ALWAYS_INLINE void decode_component(RangeDecoder& dec, IntModel* mags, BitMo
   int64_t s = int64_t(r1) + r2 - r3;
   int32_t r = decode_signed(dec, mags[magnitude_bucket(expected)], signs[s > 0 ? 1 : (s < 0 ? 2 : 0)]);
   *out = r;
-  scaled = uint64_t(magnitude(r)) * 16 * mean[next_offset] / mean[0];
-  if (scaled > (uint64_t(1) << 40)) scaled = uint64_t(1) << 40;
+  // Most residuals are zero: skip the division (on the serial path from one
+  // component's value to the next one's context) when its result is zero.
+  if (r == 0) {
+    scaled = 0;
+  } else {
+    scaled = uint64_t(magnitude(r)) * 16 * mean[next_offset] / mean[0];
+    if (scaled > (uint64_t(1) << 40)) scaled = uint64_t(1) << 40;
+  }
   mean[0] = update_mean(mean[0], r);
 }
 
