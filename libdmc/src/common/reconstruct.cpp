@@ -23,6 +23,36 @@ DMC_INLINE void load(Vec* v, const float* p) {
   std::memcpy(v, p, sizeof *v);
 }
 
+#if defined(__GNUC__) && !defined(__clang__)
+// x, y, z of Width vertices to 3 Width interleaved floats with two
+// two-source shuffles per output vector: scalar stores cost as much as the
+// arithmetic when N is small. Data movement only; the values are unchanged.
+template <uint32_t Width>
+struct InterleaveMasks {
+  int xy[3][Width], pz[3][Width];
+  constexpr InterleaveMasks() : xy(), pz() {
+    for (uint32_t k = 0; k < 3; ++k)
+      for (uint32_t e = 0; e < Width; ++e) {
+        uint32_t g = k * Width + e, i = g / 3, c = g % 3;
+        xy[k][e] = int(c == 0 ? i : (c == 1 ? Width + i : 0));
+        pz[k][e] = int(c == 2 ? Width + i : e);
+      }
+  }
+};
+
+template <typename Vec, uint32_t Width>
+DMC_INLINE void store_interleaved(float* o, const Vec& x, const Vec& y, const Vec& z) {
+  typedef int Mask __attribute__((vector_size(sizeof(Vec))));
+  static constexpr InterleaveMasks<Width> m;
+  for (uint32_t k = 0; k < 3; ++k) {
+    Mask xy, pz;
+    std::memcpy(&xy, m.xy[k], sizeof xy);
+    std::memcpy(&pz, m.pz[k], sizeof pz);
+    Vec v = __builtin_shuffle(__builtin_shuffle(x, y, xy), z, pz);
+    std::memcpy(o + k * Width, &v, sizeof v);
+  }
+}
+#else
 template <typename Vec, uint32_t Width>
 DMC_INLINE void store_interleaved(float* o, const Vec& x, const Vec& y, const Vec& z) {
   for (uint32_t i = 0; i < Width; ++i) {
@@ -31,6 +61,7 @@ DMC_INLINE void store_interleaved(float* o, const Vec& x, const Vec& y, const Ve
     o[3 * i + 2] = z[i];
   }
 }
+#endif
 
 // Vertices [v0, v1) in blocks of Width (v1 - v0 a multiple of Width).
 template <typename Vec, uint32_t Width>
