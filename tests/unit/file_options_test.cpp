@@ -238,6 +238,55 @@ TEST(FileOptions, FallbackPlaysWithoutThePlugin) {
   EXPECT_EQ(frames[0].targets, plain);
 }
 
+// Re-encoding a dmc file decodes its streams but leaves Draco buffers as
+// they are: a primitive the encoder does not recompress keeps its Draco.
+TEST(FileOptions, ReencodingKeepsOtherDracoPrimitives) {
+  TempDir dir;
+  gltf::Document doc;
+  ASSERT_TRUE(gltf::load_document(std::string(DMC_SAMPLES_DIR) + "/wave-sheet.glb", &doc).ok);
+  Json still = doc.json["meshes"][0]["primitives"][0];
+  still.erase("targets");
+  // Its own accessors (over the same bytes): shared ones are left as is.
+  for (auto it = still["attributes"].begin(); it != still["attributes"].end(); ++it) {
+    doc.json["accessors"].push_back(doc.json["accessors"][it->get<size_t>()]);
+    *it = doc.json["accessors"].size() - 1;
+  }
+  if (still.contains("indices")) {
+    doc.json["accessors"].push_back(doc.json["accessors"][still["indices"].get<size_t>()]);
+    still["indices"] = doc.json["accessors"].size() - 1;
+  }
+  doc.json["meshes"][0]["primitives"].push_back(still);
+  doc.json["meshes"][0].erase("weights");
+  doc.json["meshes"][0].erase("extras");
+  gltf::FileOptions o;
+  o.draco_all = true;
+  gltf::EncodeReport report;
+  ASSERT_TRUE(gltf::encode_document(&doc, o, &report).ok);
+  ASSERT_TRUE(gltf::save_document(doc, dir.file("a.glb")).ok);
+  gltf::Document a;
+  ASSERT_TRUE(gltf::load_document(dir.file("a.glb"), &a).ok);
+  const Json draco_before = a.json["meshes"][0]["primitives"][1]["extensions"][gltf::kDraco];
+  ASSERT_TRUE(draco_before.is_object());
+  std::vector<uint8_t> bytes_before(a.json["bufferViews"][draco_before["bufferView"].get<size_t>()]["byteLength"].get<size_t>());
+  {
+    const uint8_t* d;
+    size_t n;
+    ASSERT_TRUE(gltf::buffer_view_bytes(a, draco_before["bufferView"].get<int>(), &d, &n).ok);
+    bytes_before.assign(d, d + n);
+  }
+  gltf::FileOptions plain;  // no --draco-all this time
+  gltf::EncodeReport again;
+  ASSERT_TRUE(gltf::encode_document(&a, plain, &again).ok);
+  ASSERT_EQ(again.primitives.size(), 1u);
+  const Json& kept = a.json["meshes"][0]["primitives"][1]["extensions"][gltf::kDraco];
+  ASSERT_TRUE(kept.is_object());
+  const uint8_t* d;
+  size_t n;
+  ASSERT_TRUE(gltf::buffer_view_bytes(a, kept["bufferView"].get<int>(), &d, &n).ok);
+  EXPECT_EQ(std::vector<uint8_t>(d, d + n), bytes_before);
+  EXPECT_TRUE(a.json["meshes"][0]["primitives"][0]["extensions"].contains(gltf::kExtension));
+}
+
 TEST(FileOptions, ExternalBufferGltf) {
   TempDir dir;
   NormalFile nf = make_normal_file(dir.file("grid.gltf"), true);

@@ -405,7 +405,9 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
   const Json& used = member(doc->json, "extensionsUsed");
   for (const Json& e : used)
     if (e == kExtension) {
-      Status st = decode_document(doc);
+      // Draco bases stay: the encoder reads them as any Draco input, and
+      // primitives it does not recompress keep their Draco buffers.
+      Status st = decode_document(doc, false);
       if (!st.ok) return st;
       break;
     }
