@@ -245,6 +245,39 @@ Status decode_draco(const uint8_t* data, size_t size, const Json& ids, BaseMesh*
   return Status::Ok();
 }
 
+bool describe_attribute(Json& acc, const std::string& semantic, const VertexAttribute& a, uint32_t vertex_count) {
+  static const char* kTypes[] = {"SCALAR", "VEC2", "VEC3", "VEC4"};
+  if (a.components < 1 || a.components > 4) return false;
+  acc.erase("bufferView");
+  acc.erase("byteOffset");
+  acc.erase("sparse");
+  acc["count"] = vertex_count;
+  acc["componentType"] = a.component_type;
+  acc["type"] = kTypes[a.components - 1];
+  if (a.normalized) acc["normalized"] = true;
+  else acc.erase("normalized");
+  if (acc.contains("min") || acc.contains("max") || semantic == "POSITION") {
+    Json lo = Json::array(), hi = Json::array();
+    for (int c = 0; c < a.components; ++c) {
+      double mn = 1e300, mx = -1e300;
+      for (size_t v = 0; v < vertex_count; ++v) {
+        mn = std::min(mn, a.values[v * a.components + c]);
+        mx = std::max(mx, a.values[v * a.components + c]);
+      }
+      if (a.component_type == 5126) {
+        lo.push_back(double(float(mn)));
+        hi.push_back(double(float(mx)));
+      } else {
+        lo.push_back(int64_t(mn));
+        hi.push_back(int64_t(mx));
+      }
+    }
+    acc["min"] = lo;
+    acc["max"] = hi;
+  }
+  return true;
+}
+
 Status read_base_mesh(const Document& doc, const Json& prim, BaseMesh* out) {
   const Json& attrs = member(prim, "attributes");
   if (!attrs.is_object() || !attrs.contains("POSITION")) return Status::Error("no POSITION attribute");

@@ -30,6 +30,13 @@ struct BaseMesh {
   std::vector<float> positions() const;  // V x 3
 };
 
+// Makes an accessor (without its data) describe |a| over |vertex_count|
+// vertices: component type, normalization, type, count, and min/max where the
+// accessor had them or the attribute is POSITION. No bufferView, byteOffset
+// or sparse data are left. False for an attribute of more than 4 components.
+bool describe_attribute(Json& accessor, const std::string& semantic, const VertexAttribute& a,
+                        uint32_t vertex_count);
+
 // From a primitive's accessors, or by decoding its KHR_draco_mesh_compression
 // buffer. Point and line primitives have no triangles.
 Status read_base_mesh(const Document& doc, const Json& primitive, BaseMesh* out);

@@ -127,32 +127,13 @@ void write_draco(Document* doc, Json& prim, const DracoResult& dr) {
   for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) {
     const VertexAttribute* a = d.find(it.key());
     Json& acc = accessors[it->get<size_t>()];
-    acc.erase("bufferView");
-    acc.erase("byteOffset");
-    acc.erase("sparse");
-    acc["count"] = d.vertex_count;
-    if (!a) continue;
-    acc["componentType"] = a->component_type;
-    if (a->normalized) acc["normalized"] = true;
-    else acc.erase("normalized");
-    if (acc.contains("min") || it.key() == "POSITION") {
-      Json lo = Json::array(), hi = Json::array();
-      for (int c = 0; c < a->components; ++c) {
-        double mn = 1e300, mx = -1e300;
-        for (size_t v = 0; v < d.vertex_count; ++v) {
-          mn = std::min(mn, a->values[v * a->components + c]);
-          mx = std::max(mx, a->values[v * a->components + c]);
-        }
-        if (a->component_type == 5126) {
-          lo.push_back(double(float(mn)));
-          hi.push_back(double(float(mx)));
-        } else {
-          lo.push_back(int64_t(mn));
-          hi.push_back(int64_t(mx));
-        }
-      }
-      acc["min"] = lo;
-      acc["max"] = hi;
+    if (a) {
+      describe_attribute(acc, it.key(), *a, d.vertex_count);  // encode_draco takes at most 4 components
+    } else {
+      acc.erase("bufferView");
+      acc.erase("byteOffset");
+      acc.erase("sparse");
+      acc["count"] = d.vertex_count;
     }
   }
   Json indices = {{"componentType", d.vertex_count <= 65535 ? 5123 : 5125},

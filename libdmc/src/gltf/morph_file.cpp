@@ -261,25 +261,22 @@ Status expand_draco_primitive(Document* doc, Json& prim) {
     if (!it->is_number_integer() || it->get<int64_t>() < 0 || it->get<uint64_t>() >= accessors.size())
       return Status::Error(it.key() + " names no accessor");
     size_t index = it->get<size_t>();
-    if (accessors[index].contains("bufferView")) continue;
-    // An accessor this primitive names twice gets a copy per use: one set of
-    // bytes cannot be both.
-    if (written.count(index)) {
+    const bool in_draco = member(member(member(prim, "extensions"), kDraco), "attributes").contains(it.key());
+    if (!in_draco && accessors[index].contains("bufferView")) continue;  // plain data, kept
+    // An accessor this primitive names twice, or one that already holds
+    // other data, gets a copy per use: one set of bytes cannot be both.
+    if (written.count(index) || accessors[index].contains("bufferView")) {
       accessors.push_back(accessors[index]);
       index = accessors.size() - 1;
       *it = index;
     }
     written.insert(index);
-    Json& acc = accessors[index];
     // The accessor must describe the bytes written, which are Draco's, not
     // whatever the input's accessor claimed.
-    static const char* kTypes[] = {"SCALAR", "VEC2", "VEC3", "VEC4"};
-    if (a->components < 1 || a->components > 4)
+    Json& acc = accessors[index];
+    if (!describe_attribute(acc, it.key(), *a, base.vertex_count))
       return Status::Error(it.key() + ": Draco attribute with " + std::to_string(a->components) + " components");
     acc["bufferView"] = add_buffer_view(doc, pack_values(a->values, a->component_type));
-    acc["componentType"] = a->component_type;
-    acc["type"] = kTypes[a->components - 1];
-    acc["count"] = base.vertex_count;
   }
   std::vector<double> idx(base.triangles.begin(), base.triangles.end());
   int type = base.vertex_count <= 65535 ? 5123 : 5125;
