@@ -48,8 +48,7 @@ export function prepare(name, log = console.log) {
   const f = (ext) => join(OUT, name + ext);
   const t0 = Date.now();
   run(dmc, ['encode', src, '-o', f('.dmc.glb'), '-q', ...args]);
-  run(dmc, ['decode', f('.dmc.glb'), '-o', f('.decoded.glb')]);
-  const dmcCmp = JSON.parse(run(dmc, ['compare', src, f('.dmc.glb'), '--json']));
+  let dmcCmp = JSON.parse(run(dmc, ['compare', src, f('.dmc.glb'), '--json']));
   // gltfpack cannot read Draco: give it the plain expansion of the original.
   let packIn = src;
   if ((readGLB(src).json.extensionsUsed || []).includes('KHR_draco_mesh_compression')) {
@@ -68,7 +67,20 @@ export function prepare(name, log = console.log) {
       break;
     }
   }
-  if (!pack) throw new Error(name + ': no gltfpack -vp up to 16 reaches KG ' + dmcCmp.kg_error_pct);
+  if (!pack) {
+    // gltfpack's finest setting is coarser than dmc's default here (chicken):
+    // compare at that level instead, dmc encoded a little coarser still, so
+    // that gltfpack keeps the equal-or-lower error.
+    const finest = tried[tried.length - 1];
+    const target = finest.kg * 1.05;
+    log(`  ${name}: no gltfpack -vp reaches KG ${dmcCmp.kg_error_pct.toFixed(4)} %; dmc re-encoded at --error ${target.toFixed(4)}`);
+    run(dmc, ['encode', src, '-o', f('.dmc.glb'), '-q', ...args, '--error', String(target)]);
+    dmcCmp = JSON.parse(run(dmc, ['compare', src, f('.dmc.glb'), '--json']));
+    if (finest.kg > dmcCmp.kg_error_pct) throw new Error(name + ': no gltfpack -vp up to 16 reaches KG ' + dmcCmp.kg_error_pct);
+    pack = { vp: finest.vp, bytes: finest.bytes, kg: finest.kg, file: f('.gltfpack-vp' + finest.vp + '.glb') };
+    pack.maxError = JSON.parse(run(dmc, ['compare', src, pack.file, '--json'])).max_error;
+  }
+  run(dmc, ['decode', f('.dmc.glb'), '-o', f('.decoded.glb')]);
   writeFileSync(f('.gltfpack.glb'), readFileSync(pack.file));
   for (const t of tried) rmSync(f('.gltfpack-vp' + t.vp + '.glb'), { force: true });
   pack.file = f('.gltfpack.glb');
