@@ -32,6 +32,17 @@ Status decode_view(const Json& ext, const std::vector<uint8_t>& bin, std::vector
     return Status::Error("meshopt bufferView lies outside its buffer");
   if (count < 0 || stride <= 0 || stride > 256 || count > (int64_t(1) << 28))
     return Status::Error("meshopt bufferView has a bad count or stride");
+  // What EXT_meshopt_compression requires of each mode and filter, and what
+  // the meshoptimizer decoders assert.
+  const bool index_mode = mode == "TRIANGLES" || mode == "INDICES";
+  if (mode == "ATTRIBUTES" && stride % 4 != 0)
+    return Status::Error("meshopt ATTRIBUTES byteStride " + std::to_string(stride) + " is not a multiple of 4");
+  if (index_mode && stride != 2 && stride != 4)
+    return Status::Error("meshopt " + mode + " byteStride " + std::to_string(stride) + " is not 2 or 4");
+  if (mode == "TRIANGLES" && count % 3 != 0) return Status::Error("meshopt TRIANGLES count is not a multiple of 3");
+  if (filter != "NONE" && mode != "ATTRIBUTES") return Status::Error("meshopt filter on a " + mode + " bufferView");
+  if ((filter == "OCTAHEDRAL" && stride != 4 && stride != 8) || (filter == "QUATERNION" && stride != 8))
+    return Status::Error("meshopt " + filter + " filter with byteStride " + std::to_string(stride));
   out->assign(size_t(count * stride), 0);
   const unsigned char* src = bin.data() + offset;
   int rc = -1;
