@@ -1,6 +1,8 @@
 // Generates the animations in samples/: small, deterministic morph-target
 // GLBs laid out like the standard datasets (base = frame 1, target k = frame
-// k+1 minus frame 1, a one-hot LINEAR weights track at 25 fps).
+// k+1 minus frame 1, a one-hot LINEAR weights track at 25 fps), and
+// skinned-face.glb, laid out like an avatar's face instead: a skinned mesh
+// with local blendshapes that one clip mixes while it turns the joints.
 //
 //   make_samples OUTDIR
 #include <cmath>
@@ -28,6 +30,25 @@ void append(std::vector<uint8_t>& bin, const void* data, size_t n) {
   while (bin.size() % 4) bin.push_back(0);
   const uint8_t* p = static_cast<const uint8_t*>(data);
   bin.insert(bin.end(), p, p + n);
+}
+
+// Pads |bin|, sets buffers[0] and writes JSON and BIN chunks.
+void write_glb_file(const std::string& path, Json& j, std::vector<uint8_t>& bin) {
+  while (bin.size() % 4) bin.push_back(0);
+  j["buffers"] = Json::array({{{"byteLength", bin.size()}}});
+  std::string text = j.dump();
+  while (text.size() % 4) text.push_back(' ');
+  std::ofstream out(path, std::ios::binary);
+  auto u32 = [&](uint32_t v) { out.write(reinterpret_cast<const char*>(&v), 4); };
+  u32(0x46546C67);
+  u32(2);
+  u32(uint32_t(12 + 8 + text.size() + 8 + bin.size()));
+  u32(uint32_t(text.size()));
+  u32(0x4E4F534A);
+  out.write(text.data(), std::streamsize(text.size()));
+  u32(uint32_t(bin.size()));
+  u32(0x004E4942);
+  out.write(reinterpret_cast<const char*>(bin.data()), std::streamsize(bin.size()));
 }
 
 void write_glb(const std::string& path, const std::string& name, const Mesh& mesh, int frames,
@@ -102,23 +123,9 @@ void write_glb(const std::string& path, const std::string& name, const Mesh& mes
       {{{"name", name},
         {"samplers", Json::array({{{"input", tacc}, {"output", wacc}, {"interpolation", "LINEAR"}}})},
         {"channels", Json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "weights"}}}}})}}});
-  while (bin.size() % 4) bin.push_back(0);
   j["accessors"] = accessors;
   j["bufferViews"] = views;
-  j["buffers"] = Json::array({{{"byteLength", bin.size()}}});
-  std::string text = j.dump();
-  while (text.size() % 4) text.push_back(' ');
-  std::ofstream out(path, std::ios::binary);
-  auto u32 = [&](uint32_t v) { out.write(reinterpret_cast<const char*>(&v), 4); };
-  u32(0x46546C67);
-  u32(2);
-  u32(uint32_t(12 + 8 + text.size() + 8 + bin.size()));
-  u32(uint32_t(text.size()));
-  u32(0x4E4F534A);
-  out.write(text.data(), std::streamsize(text.size()));
-  u32(uint32_t(bin.size()));
-  u32(0x004E4942);
-  out.write(reinterpret_cast<const char*>(bin.data()), std::streamsize(bin.size()));
+  write_glb_file(path, j, bin);
   std::printf("%s: %zu vertices, %zu triangles, %d frames\n", path.c_str(), V, mesh.tris.size() / 3, frames);
 }
 
@@ -199,6 +206,330 @@ void merge(Mesh& a, const Mesh& b) {
   for (uint32_t i : b.tris) a.tris.push_back(i + off);
 }
 
+
+// ---- skinned-face.glb: a skinned head whose local blendshapes a clip mixes.
+
+float smoothstep(float e0, float e1, float x) {
+  float t = std::min(1.0f, std::max(0.0f, (x - e0) / (e1 - e0)));
+  return t * t * (3 - 2 * t);
+}
+
+float gauss(const float* p, float cx, float cy, float cz, float s) {
+  float dx = p[0] - cx, dy = p[1] - cy, dz = p[2] - cz;
+  return std::exp(-(dx * dx + dy * dy + dz * dz) / (s * s));
+}
+
+// A surface of revolution around y with poles: a head (ellipsoid, 0.55 x
+// 0.7 x 0.6 about y = 1.5) narrowing into a neck that ends at y = 0.3.
+Mesh head_surface(int around, int rings) {
+  Mesh m;
+  const float pi = 3.14159265f;
+  auto ring = [&](float th, float& y, float& r) {
+    float neck = smoothstep(0.62f * pi, 0.8f * pi, th);
+    float y_head = 1.5f + 0.7f * std::cos(th), r_head = std::sin(th);
+    float y_neck = 1.5f + 0.7f * std::cos(0.62f * pi) - 0.8f * (th - 0.62f * pi);
+    y = y_head + neck * (y_neck - y_head);
+    r = r_head + neck * (0.4f - r_head);
+  };
+  m.rest.insert(m.rest.end(), {0.0f, 2.2f, 0.0f});
+  for (int i = 1; i <= rings; ++i) {
+    float y, r;
+    ring(pi * float(i) / float(rings + 1), y, r);
+    for (int k = 0; k < around; ++k) {
+      float a = 6.2831853f * float(k) / float(around);
+      m.rest.insert(m.rest.end(), {0.55f * r * std::cos(a), y, 0.6f * r * std::sin(a)});
+    }
+  }
+  float y_end, r_end;
+  ring(pi, y_end, r_end);
+  m.rest.insert(m.rest.end(), {0.0f, y_end, 0.0f});
+  const uint32_t A = uint32_t(around), last = uint32_t(m.rest.size() / 3 - 1);
+  for (uint32_t k = 0; k < A; ++k) m.tris.insert(m.tris.end(), {0, 1 + (k + 1) % A, 1 + k});
+  for (uint32_t i = 0; i + 1 < uint32_t(rings); ++i)
+    for (uint32_t k = 0; k < A; ++k) {
+      uint32_t a = 1 + i * A + k, b = 1 + i * A + (k + 1) % A, c = a + A, d = b + A;
+      m.tris.insert(m.tris.end(), {a, b, c, b, d, c});
+    }
+  for (uint32_t k = 0; k < A; ++k) {
+    uint32_t a = 1 + (uint32_t(rings) - 1) * A + k, b = 1 + (uint32_t(rings) - 1) * A + (k + 1) % A;
+    m.tris.insert(m.tris.end(), {a, b, last});
+  }
+  return m;
+}
+
+// Area-weighted unit vertex normals.
+std::vector<float> vertex_normals(const std::vector<float>& pos, const std::vector<uint32_t>& tris) {
+  std::vector<float> n(pos.size(), 0.0f);
+  for (size_t f = 0; f < tris.size(); f += 3) {
+    const float *a = &pos[3 * tris[f]], *b = &pos[3 * tris[f + 1]], *c = &pos[3 * tris[f + 2]];
+    float u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    float x[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    for (uint32_t i : {tris[f], tris[f + 1], tris[f + 2]})
+      for (int k = 0; k < 3; ++k) n[3 * i + k] += x[k];
+  }
+  for (size_t i = 0; i < n.size(); i += 3) {
+    float l = std::sqrt(n[i] * n[i] + n[i + 1] * n[i + 1] + n[i + 2] * n[i + 2]);
+    for (int k = 0; k < 3; ++k) n[i + k] = l > 0 ? n[i + k] / l : (k == 1 ? 1.0f : 0.0f);
+  }
+  return n;
+}
+
+struct Part {
+  Mesh mesh;
+  std::vector<float> normals;
+  std::vector<uint8_t> joints;   // V x 4
+  std::vector<float> weights;    // V x 4, sums of 1
+  std::vector<std::vector<float>> targets, normal_targets;  // V x 3 displacements each
+  int material = 0;
+};
+
+const char* const kFaceTargets[] = {"jawOpen", "mouthSmileLeft", "mouthSmileRight", "browInnerUp",
+                                    "eyeBlinkLeft", "eyesLookLeft", "noseSneer"};
+const int kFaceTargetCount = 7;
+
+// Displacement of head vertex p by target k: each moves its own region; the
+// nose target is 1 % of the jaw's amplitude (small-target fidelity).
+void head_target(int k, const float* p, float* d) {
+  d[0] = d[1] = d[2] = 0.0f;
+  float front = smoothstep(0.0f, 0.25f, p[2]);
+  if (k == 0) {  // the jaw turns down about x through (0, 1.4, 0)
+    float w = smoothstep(1.42f, 1.22f, p[1]) * smoothstep(0.7f, 0.95f, p[1]) * smoothstep(-0.1f, 0.3f, p[2]);
+    float a = 0.3f * w, y = p[1] - 1.4f, z = p[2];
+    d[1] = y * std::cos(a) + z * std::sin(a) - y;
+    d[2] = -y * std::sin(a) + z * std::cos(a) - z;
+  } else if (k == 1 || k == 2) {
+    float side = k == 1 ? 1.0f : -1.0f, g = front * gauss(p, 0.25f * side, 1.22f, 0.5f, 0.13f);
+    d[0] = 0.03f * side * g; d[1] = 0.05f * g; d[2] = -0.02f * g;
+  } else if (k == 3) {
+    float g = front * gauss(p, 0.0f, 1.85f, 0.45f, 0.2f);
+    d[1] = 0.06f * g;
+  } else if (k == 4) {
+    float g = front * gauss(p, 0.22f, 1.74f, 0.5f, 0.08f);
+    d[1] = -0.05f * g; d[2] = 0.01f * g;
+  } else if (k == 6) {
+    float g = front * gauss(p, 0.0f, 1.5f, 0.6f, 0.08f);
+    d[1] = 0.0023f * g;
+  }
+}
+
+// Eyes: blink squashes the left eye, look shifts both; the rest do not move them.
+void eye_target(int k, const float* p, const float* centre, float* d) {
+  d[0] = d[1] = d[2] = 0.0f;
+  if (k == 4 && centre[0] > 0) d[1] = -0.85f * (p[1] - centre[1]);
+  if (k == 5) d[0] = 0.025f;
+}
+
+// Weights of joints root (0), neck (1), head (2) by height.
+void skin_by_height(Part& part) {
+  size_t V = part.mesh.rest.size() / 3;
+  for (size_t v = 0; v < V; ++v) {
+    float y = part.mesh.rest[3 * v + 1];
+    float head = smoothstep(1.05f, 1.3f, y), root = 1.0f - smoothstep(0.45f, 0.85f, y);
+    float w[3] = {root, 1.0f - root - head, head};
+    uint8_t j[4] = {0, 0, 0, 0};
+    float out[4] = {0, 0, 0, 0};
+    int n = 0;
+    for (int i = 0; i < 3; ++i)
+      if (w[i] > 0) { j[n] = uint8_t(i); out[n] = w[i]; ++n; }
+    part.joints.insert(part.joints.end(), j, j + 4);
+    part.weights.insert(part.weights.end(), out, out + 4);
+  }
+}
+
+Part make_head() {
+  Part head;
+  head.mesh = head_surface(36, 24);
+  head.normals = vertex_normals(head.mesh.rest, head.mesh.tris);
+  skin_by_height(head);
+  size_t V = head.mesh.rest.size() / 3;
+  for (int k = 0; k < kFaceTargetCount; ++k) {
+    std::vector<float> d(3 * V), moved(head.mesh.rest);
+    for (size_t v = 0; v < V; ++v) head_target(k, &head.mesh.rest[3 * v], &d[3 * v]);
+    for (size_t i = 0; i < 3 * V; ++i) moved[i] += d[i];
+    std::vector<float> n = vertex_normals(moved, head.mesh.tris);
+    for (size_t i = 0; i < 3 * V; ++i) n[i] -= head.normals[i];
+    head.targets.push_back(d);
+    head.normal_targets.push_back(n);
+  }
+  return head;
+}
+
+Part make_eyes() {
+  Part eyes;
+  eyes.material = 1;
+  const float centres[2][3] = {{0.22f, 1.66f, 0.5f}, {-0.22f, 1.66f, 0.5f}};
+  for (const auto& c : centres) {
+    Mesh e = sphere(2);
+    for (size_t i = 0; i < e.rest.size(); ++i) e.rest[i] = c[i % 3] + 0.08f * e.rest[i];
+    merge(eyes.mesh, e);
+  }
+  eyes.normals = vertex_normals(eyes.mesh.rest, eyes.mesh.tris);
+  size_t V = eyes.mesh.rest.size() / 3;
+  for (size_t v = 0; v < V; ++v) {
+    eyes.joints.insert(eyes.joints.end(), {2, 0, 0, 0});
+    eyes.weights.insert(eyes.weights.end(), {1.0f, 0.0f, 0.0f, 0.0f});
+  }
+  for (int k = 0; k < kFaceTargetCount; ++k) {
+    std::vector<float> d(3 * V);
+    for (size_t v = 0; v < V; ++v) eye_target(k, &eyes.mesh.rest[3 * v], centres[v < V / 2 ? 0 : 1], &d[3 * v]);
+    eyes.targets.push_back(d);
+  }
+  return eyes;
+}
+
+// Shoulders: no targets, skinned to the root.
+Part make_body() {
+  Part body;
+  body.material = 2;
+  body.mesh = sphere(2);
+  for (size_t v = 0; v < body.mesh.rest.size(); v += 3) {
+    body.mesh.rest[v] *= 0.95f;
+    body.mesh.rest[v + 1] = 0.15f + 0.32f * body.mesh.rest[v + 1];
+    body.mesh.rest[v + 2] *= 0.45f;
+  }
+  body.normals = vertex_normals(body.mesh.rest, body.mesh.tris);
+  for (size_t v = 0; v < body.mesh.rest.size() / 3; ++v) {
+    body.joints.insert(body.joints.end(), {0, 0, 0, 0});
+    body.weights.insert(body.weights.end(), {1.0f, 0.0f, 0.0f, 0.0f});
+  }
+  return body;
+}
+
+struct GlbBuilder {
+  std::vector<uint8_t> bin;
+  Json views = Json::array(), accessors = Json::array();
+
+  int view(const void* data, size_t n, int target) {
+    append(bin, data, n);
+    Json v = {{"buffer", 0}, {"byteOffset", bin.size() - n}, {"byteLength", n}};
+    if (target) v["target"] = target;
+    views.push_back(v);
+    return int(views.size()) - 1;
+  }
+  int accessor(Json a) {
+    accessors.push_back(std::move(a));
+    return int(accessors.size()) - 1;
+  }
+  int floats(const std::vector<float>& d, int comps, const char* type, int target, bool bounds) {
+    Json a = {{"bufferView", view(d.data(), d.size() * 4, target)}, {"componentType", 5126},
+              {"count", d.size() / size_t(comps)}, {"type", type}};
+    if (bounds) {
+      std::vector<float> lo(comps, 1e30f), hi(comps, -1e30f);
+      for (size_t i = 0; i < d.size(); ++i) {
+        lo[i % comps] = std::min(lo[i % comps], d[i]);
+        hi[i % comps] = std::max(hi[i % comps], d[i]);
+      }
+      a["min"] = lo;
+      a["max"] = hi;
+    }
+    return accessor(a);
+  }
+};
+
+Json part_primitive(GlbBuilder& b, const Part& p) {
+  Json attrs = {{"POSITION", b.floats(p.mesh.rest, 3, "VEC3", 34962, true)},
+                {"NORMAL", b.floats(p.normals, 3, "VEC3", 34962, false)},
+                {"JOINTS_0", b.accessor({{"bufferView", b.view(p.joints.data(), p.joints.size(), 34962)},
+                                         {"componentType", 5121}, {"count", p.joints.size() / 4}, {"type", "VEC4"}})},
+                {"WEIGHTS_0", b.floats(p.weights, 4, "VEC4", 34962, false)}};
+  std::vector<uint16_t> idx(p.mesh.tris.begin(), p.mesh.tris.end());
+  Json prim = {{"attributes", attrs}, {"material", p.material}, {"mode", 4},
+               {"indices", b.accessor({{"bufferView", b.view(idx.data(), idx.size() * 2, 34963)},
+                                       {"componentType", 5123}, {"count", idx.size()}, {"type", "SCALAR"}})}};
+  if (p.targets.empty()) return prim;
+  Json targets = Json::array();
+  for (size_t k = 0; k < p.targets.size(); ++k) {
+    Json t = {{"POSITION", b.floats(p.targets[k], 3, "VEC3", 34962, true)}};
+    if (!p.normal_targets.empty()) t["NORMAL"] = b.floats(p.normal_targets[k], 3, "VEC3", 34962, false);
+    targets.push_back(t);
+  }
+  prim["targets"] = targets;
+  return prim;
+}
+
+// One clip, 2.4 s: the weights mix several targets at every key (jaw,
+// smiles, brow, nose at once; a blink and a look on top), the neck turns and
+// the head nods.
+Json face_animation(GlbBuilder& b) {
+  const int keys = 25;
+  const float pi = 3.14159265f;
+  std::vector<float> times(keys), w, neck, head;
+  for (int i = 0; i < keys; ++i) {
+    float t = 0.1f * float(i);
+    times[i] = t;
+    auto sin2 = [](float x) { return std::sin(x) * std::sin(x); };
+    float in_smile = t >= 0.4f && t <= 1.6f ? 1.0f : 0.0f, in_smile_r = t >= 0.6f && t <= 1.8f ? 1.0f : 0.0f;
+    float look = t >= 1.2f ? 0.8f * sin2(pi * (t - 1.2f) / 1.2f) : 0.0f;
+    float wk[kFaceTargetCount] = {0.5f - 0.5f * std::cos(2 * pi * t / 0.8f), in_smile * 0.8f * sin2(pi * (t - 0.4f) / 1.2f),
+                                  in_smile_r * 0.8f * sin2(pi * (t - 0.6f) / 1.2f), 0.6f * sin2(pi * t / 2.4f),
+                                  std::max(0.0f, 1.0f - std::fabs(t - 1.1f) / 0.15f), look,
+                                  0.5f + 0.5f * std::sin(2 * pi * t / 0.6f)};
+    w.insert(w.end(), wk, wk + kFaceTargetCount);
+    float yaw = 0.25f * std::sin(2 * pi * t / 2.4f), nod = 0.15f * std::sin(4 * pi * t / 2.4f);
+    neck.insert(neck.end(), {0.0f, std::sin(yaw / 2), 0.0f, std::cos(yaw / 2)});
+    head.insert(head.end(), {std::sin(nod / 2), 0.0f, 0.0f, std::cos(nod / 2)});
+  }
+  int input = b.floats(times, 1, "SCALAR", 0, true);
+  Json samplers = Json::array();
+  for (const auto* out : {&w, &neck, &head})
+    samplers.push_back({{"input", input}, {"interpolation", "LINEAR"},
+                        {"output", b.floats(*out, out == &w ? 1 : 4, out == &w ? "SCALAR" : "VEC4", 0, false)}});
+  Json channels = Json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "weights"}}}},
+                               {{"sampler", 1}, {"target", {{"node", 3}, {"path", "rotation"}}}},
+                               {{"sampler", 2}, {"target", {{"node", 4}, {"path", "rotation"}}}}});
+  return Json::array({{{"name", "talk"}, {"samplers", samplers}, {"channels", channels}}});
+}
+
+Json pbr(const char* name, float r, float g, float bl, float rough) {
+  return {{"name", name}, {"pbrMetallicRoughness", {{"baseColorFactor", {r, g, bl, 1.0f}}, {"metallicFactor", 0.0f},
+                                                    {"roughnessFactor", rough}}}};
+}
+
+// Nodes: 0 face (mesh 0, skin 0), 1 body (mesh 1, skin 0), joints 2 root ->
+// 3 neck (y 0.95) -> 4 head (y 0.45 more, the jaw's pivot height).
+void write_skinned_face(const std::string& path) {
+  Part head = make_head(), eyes = make_eyes(), body = make_body();
+  GlbBuilder b;
+  Json face_prims = Json::array({part_primitive(b, head), part_primitive(b, eyes)});
+  Json body_prim = part_primitive(b, body);
+  const float joint_y[3] = {0.0f, 0.95f, 1.4f};
+  std::vector<float> ibm;
+  for (float y : joint_y) ibm.insert(ibm.end(), {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -y, 0, 1});
+  int ibm_acc = b.floats(ibm, 16, "MAT4", 0, false);
+  Json j;
+  j["asset"] = {{"version", "2.0"}, {"generator", "dmc make_samples"}};
+  j["scene"] = 0;
+  j["scenes"] = Json::array({{{"nodes", {0, 1, 2}}}});
+  j["nodes"] = Json::array({{{"name", "face"}, {"mesh", 0}, {"skin", 0}},
+                            {{"name", "body"}, {"mesh", 1}, {"skin", 0}},
+                            {{"name", "root"}, {"children", {3}}},
+                            {{"name", "neck"}, {"translation", {0.0f, 0.95f, 0.0f}}, {"children", {4}}},
+                            {{"name", "head"}, {"translation", {0.0f, 0.45f, 0.0f}}}});
+  j["skins"] = Json::array({{{"name", "rig"}, {"joints", {2, 3, 4}}, {"skeleton", 2}, {"inverseBindMatrices", ibm_acc}}});
+  Json names = Json::array(), weights = Json::array();
+  for (int k = 0; k < kFaceTargetCount; ++k) {
+    names.push_back(kFaceTargets[k]);
+    weights.push_back(0.0);
+  }
+  j["meshes"] = Json::array({{{"name", "face"}, {"primitives", face_prims}, {"weights", weights},
+                              {"extras", {{"targetNames", names}}}},
+                             {{"name", "body"}, {"primitives", Json::array({body_prim})}}});
+  j["materials"] = Json::array({pbr("skin", 0.86f, 0.62f, 0.5f, 0.6f), pbr("eye", 0.92f, 0.92f, 0.9f, 0.2f),
+                                pbr("shirt", 0.2f, 0.32f, 0.62f, 0.8f)});
+  j["animations"] = face_animation(b);
+  j["accessors"] = b.accessors;
+  j["bufferViews"] = b.views;
+  write_glb_file(path, j, b.bin);
+  auto peak = [](const std::vector<float>& d) {
+    float m = 0;
+    for (size_t i = 0; i < d.size(); i += 3) m = std::max(m, std::sqrt(d[i] * d[i] + d[i + 1] * d[i + 1] + d[i + 2] * d[i + 2]));
+    return m;
+  };
+  std::printf("%s: face %zu + %zu vertices, body %zu, %d targets (largest jaw %.4f, nose %.5f), %zu bytes\n", path.c_str(),
+              head.mesh.rest.size() / 3, eyes.mesh.rest.size() / 3, body.mesh.rest.size() / 3, kFaceTargetCount,
+              peak(head.targets[0]), peak(head.targets[6]), 20 + j.dump().size() + 8 + b.bin.size());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -257,5 +588,7 @@ int main(int argc, char** argv) {
     }
   });
   (void)blob_vertices;
+
+  write_skinned_face(dir + "/skinned-face.glb");
   return 0;
 }
