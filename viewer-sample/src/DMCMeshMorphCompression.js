@@ -12,7 +12,13 @@
 // without data), then decodes each primitive's streams against the triangle
 // list and base positions of that geometry and gives every target its own
 // Float32BufferAttribute.
-import { Box3, Float32BufferAttribute, Sphere, Vector3 } from 'three';
+//
+// Bounding volumes: the geometry's hold the base and every target at full
+// weight. A SkinnedMesh has its own, which three.js computes through the
+// skeleton; the skeleton is bound after loadMesh, so the plugin computes
+// them in afterRoot (all skins bound, every node's matrix known) and leaves
+// them unset until then.
+import { Box3, Float32BufferAttribute, Matrix4, Sphere, Vector3 } from 'three';
 
 const NAME = 'DMC_mesh_morph_compression';
 
@@ -22,7 +28,10 @@ export class DMCMeshMorphCompression {
    * @param decoder DMCDecoder (or createDMCDecoder()); may be omitted when
    *   the file lists the extension in extensionsUsed only (fallback data).
    * @param options { decodeFallback: false } decode streams even when the
-   *   targets also carry float data (fallback files).
+   *   targets also carry float data (fallback files); { tangents: false }
+   *   also decode TANGENT streams, into geometry.morphAttributes.tangent
+   *   (three.js's shaders do not morph tangents, so by default they are
+   *   not decoded).
    */
   constructor(parser, decoder, options = {}) {
     this.name = NAME;
@@ -34,6 +43,7 @@ export class DMCMeshMorphCompression {
     this.used = (json.extensionsUsed || []).includes(NAME);
     this.stats = [];      // one entry per decoded stream
     this._done = new Map();  // BufferGeometry -> Promise, for geometries shared by primitives
+    this._decoded = new Set();  // geometries whose targets the plugin wrote
   }
 
   _hasData(accessorIndex) {
@@ -134,7 +144,8 @@ export class DMCMeshMorphCompression {
     const list = (v) => (Array.isArray(v) ? v : [v]);
     const streams = [['position', 'POSITION', [ext.bufferView, ...(ext.chunks || [])]]];
     if (ext.attributes && ext.attributes.NORMAL !== undefined) streams.push(['normal', 'NORMAL', list(ext.attributes.NORMAL)]);
-    // TANGENT streams are not decoded: three.js has no tangent morph targets.
+    if (this.options.tangents && ext.attributes && ext.attributes.TANGENT !== undefined)
+      streams.push(['tangent', 'TANGENT', list(ext.attributes.TANGENT)]);
 
     const decoded = await Promise.all(streams.map(async ([name, semantic, views]) => {
       const where = NAME + ': mesh ' + meshIndex + ' primitive ' + primIndex + ' ' + semantic;
@@ -186,6 +197,7 @@ export class DMCMeshMorphCompression {
     }
     geometry.morphTargetsRelative = true;
     computeMorphBounds(geometry, base, decoded[0][2], T);
+    this._decoded.add(geometry);
   }
 
   // Influences and names as GLTFLoader sets them (mesh.updateMorphTargets
@@ -201,8 +213,91 @@ export class DMCMeshMorphCompression {
         mesh.morphTargetInfluences[i] = meshDef.weights[i];
     }
     if (dictionary && Object.keys(dictionary).length === mesh.morphTargetInfluences.length) mesh.morphTargetDictionary = dictionary;
-    if (mesh.isSkinnedMesh) mesh.computeBoundingBox();
+    // Not mesh.computeBoundingBox(): a SkinnedMesh has no skeleton yet (see afterRoot).
+    if (mesh.isSkinnedMesh) mesh.boundingBox = mesh.boundingSphere = null;
   }
+
+  // Every skin is bound now: the bounds of each skinned mesh with decoded
+  // targets, in the pose the file loads in. Meshes loaded outside
+  // GLTFLoader.parse (parser.getDependency) keep null bounds, which three.js
+  // computes itself on first use.
+  afterRoot(result) {
+    if (!this._decoded.size) return null;
+    for (const scene of result.scenes || [result.scene]) {
+      if (!scene) continue;
+      scene.updateMatrixWorld(true);
+      scene.traverse((o) => {
+        if (o.isSkinnedMesh && o.skeleton && this._decoded.has(o.geometry)) computeSkinnedMorphBounds(o);
+      });
+    }
+    return null;
+  }
+}
+
+// The skinned mesh's own box and sphere (three.js's SkinnedMesh bounds, in
+// the mesh's space after skinning) of the base and of base + target k at
+// full weight, for every k, in the skeleton's current pose.
+function computeSkinnedMorphBounds(mesh) {
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  const count = forEachSkinnedPoint(mesh, (x, y, z) => {
+    if (x < lo[0]) lo[0] = x;
+    if (x > hi[0]) hi[0] = x;
+    if (y < lo[1]) lo[1] = y;
+    if (y > hi[1]) hi[1] = y;
+    if (z < lo[2]) lo[2] = z;
+    if (z > hi[2]) hi[2] = z;
+  });
+  mesh.boundingBox = new Box3();
+  mesh.boundingSphere = new Sphere();
+  if (count === 0) return;
+  mesh.boundingBox.set(new Vector3(...lo), new Vector3(...hi));
+  const c = mesh.boundingBox.getCenter(new Vector3());
+  let r2 = 0;
+  forEachSkinnedPoint(mesh, (x, y, z) => { r2 = Math.max(r2, (x - c.x) ** 2 + (y - c.y) ** 2 + (z - c.z) ** 2); });
+  mesh.boundingSphere.set(c, Math.sqrt(r2));
+}
+
+// Calls fn(x, y, z) with every vertex of the base and of each full-weight
+// target after skinning: per vertex, the blend of the bone matrices is
+// formed once and applied to T + 1 positions. Returns the vertex count.
+function forEachSkinnedPoint(mesh, fn) {
+  const g = mesh.geometry;
+  const base = floatsOf(g.attributes.position);
+  const targets = (g.morphAttributes.position || []).map((a) => floatsOf(a));
+  const skinIndex = g.attributes.skinIndex, skinWeight = g.attributes.skinWeight;
+  const V = base.length / 3;
+  const bones = boneTransforms(mesh);
+  const m = new Float64Array(12);
+  for (let v = 0; v < V; ++v) {
+    m.fill(0);
+    for (let c = 0; c < skinIndex.itemSize; ++c) {
+      const w = skinWeight.getComponent(v, c);
+      const b = bones[skinIndex.getComponent(v, c)];
+      if (w === 0 || !b) continue;
+      for (let i = 0; i < 12; ++i) m[i] += w * b[i];
+    }
+    for (let k = -1; k < targets.length; ++k) {
+      const x = base[3 * v] + (k >= 0 ? targets[k][3 * v] : 0);
+      const y = base[3 * v + 1] + (k >= 0 ? targets[k][3 * v + 1] : 0);
+      const z = base[3 * v + 2] + (k >= 0 ? targets[k][3 * v + 2] : 0);
+      fn(m[0] * x + m[3] * y + m[6] * z + m[9], m[1] * x + m[4] * y + m[7] * z + m[10], m[2] * x + m[5] * y + m[8] * z + m[11]);
+    }
+  }
+  return V;
+}
+
+// Per bone, the affine part (column-major 3x4) of bindMatrixInverse *
+// bone.matrixWorld * boneInverse * bindMatrix, which SkinnedMesh's
+// applyBoneTransform applies with the vertex's weights.
+function boneTransforms(mesh) {
+  const { bones, boneInverses } = mesh.skeleton;
+  const t = new Matrix4();
+  return bones.map((bone, i) => {
+    if (!bone) return null;
+    t.multiplyMatrices(mesh.bindMatrixInverse, bone.matrixWorld).multiply(boneInverses[i]).multiply(mesh.bindMatrix);
+    const e = t.elements;
+    return [e[0], e[1], e[2], e[4], e[5], e[6], e[8], e[9], e[10], e[12], e[13], e[14]];
+  });
 }
 
 // Bounds of the base and of every frame base + target k, hence of any blend

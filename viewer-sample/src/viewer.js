@@ -5,7 +5,8 @@
 //
 // Parameters: ?url=FILE.glb (or ?file=), &original=ORIGINAL.glb,
 // &workers=N (decode workers, 0 = main thread), &mode=decoded|side|error,
-// &frame=K (start paused at frame K), &autoplay=0.
+// &frame=K (start paused at frame K), &autoplay=0, &tangents=1 (also decode
+// TANGENT targets), &checkBounds=1 (test the loaded bounds, see boundsReport).
 // window.viewer exposes the state for tests (tests/browser.test.mjs).
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
@@ -31,7 +32,7 @@ draco.setDecoderPath(new URL('../node_modules/three/examples/jsm/libs/draco/', i
 function makeLoader() {
   const loader = new GLTFLoader();
   loader.setDRACOLoader(draco);
-  loader.register((parser) => new DMCMeshMorphCompression(parser, DMCDecoder));
+  loader.register((parser) => new DMCMeshMorphCompression(parser, DMCDecoder, { tangents: params.get('tangents') === '1' }));
   return loader;
 }
 
@@ -129,11 +130,14 @@ async function fetchBytes(url) {
   return r.arrayBuffer();
 }
 
-async function parseGLB(bytes, name) {
+// |path|: where a .gltf's external buffers and images are (its URL's folder).
+async function parseGLB(bytes, name, path = '') {
   const loader = makeLoader();
   const t0 = performance.now();
-  const gltf = await loader.parseAsync(bytes, '');
+  const gltf = await loader.parseAsync(bytes, path);
   const loadMs = performance.now() - t0;
+  // Before any clip moves a joint: the bounds are for the pose the file loads in.
+  const bounds = params.get('checkBounds') === '1' ? boundsReport(gltf) : null;
   const plugin = gltf.parser.plugins[EXT];
   // The clip to play: ?clip=N, else the first that animates morph weights.
   const morphClip = gltf.animations.find((c) => c.tracks.some((t) => t.name.endsWith('.morphTargetInfluences')));
@@ -145,7 +149,42 @@ async function parseGLB(bytes, name) {
     mixer = new THREE.AnimationMixer(gltf.scene);
     mixer.clipAction(clip).play();
   }
-  return { gltf, scene, mixer, clip, bytes: bytes.byteLength, name, loadMs, plugin };
+  return { gltf, scene, mixer, clip, bytes: bytes.byteLength, name, loadMs, plugin, bounds };
+}
+
+// Whether the bounds of each mesh with decoded targets (a SkinnedMesh's own,
+// else its geometry's) hold the base and every target at full weight, as
+// three.js's getVertexPosition places them (morphs, then skinning).
+function boundsReport(gltf) {
+  const out = [];
+  const p = new THREE.Vector3();
+  gltf.scene.traverse((o) => {
+    if (!o.isMesh || !o.geometry.userData.dmc || !o.geometry.morphAttributes.position) return;
+    const a = gltf.parser.associations.get(o) || {};
+    const box = o.isSkinnedMesh ? o.boundingBox : o.geometry.boundingBox;
+    const sphere = o.isSkinnedMesh ? o.boundingSphere : o.geometry.boundingSphere;
+    const entry = { key: a.meshes + '/' + (a.primitives || 0), skinned: !!o.isSkinnedMesh, hasBounds: !!(box && sphere),
+      checked: 0, outside: 0, worst: 0 };
+    out.push(entry);
+    if (!entry.hasBounds) return;
+    const inf = o.morphTargetInfluences, saved = inf.slice();
+    const V = o.geometry.attributes.position.count, T = inf.length;
+    const step = Math.max(1, Math.ceil((V * (T + 1)) / 400000));
+    const eps = 1e-5 * Math.max(1e-9, box.min.distanceTo(box.max));
+    for (let k = -1; k < T; ++k) {
+      inf.fill(0);
+      if (k >= 0) inf[k] = 1;
+      for (let v = 0; v < V; v += step) {
+        o.getVertexPosition(v, p);
+        ++entry.checked;
+        const d = Math.max(box.min.x - p.x, p.x - box.max.x, box.min.y - p.y, p.y - box.max.y, box.min.z - p.z, p.z - box.max.z,
+          p.distanceTo(sphere.center) - sphere.radius);
+        if (d > eps) { ++entry.outside; entry.worst = Math.max(entry.worst, d); }
+      }
+    }
+    for (let i = 0; i < T; ++i) inf[i] = saved[i];
+  });
+  return out;
 }
 
 // Frames of every morph primitive of a loaded file, keyed "mesh/primitive".
@@ -257,9 +296,12 @@ function frameTimesOf(entry) {
   return [...times].sort((a, b) => a - b);
 }
 
-// Fits the bounding sphere of |object| into the (possibly halved) view.
-function frameCamera(object) {
-  const box = new THREE.Box3().setFromObject(object);
+// Fits the bounding sphere of |object| (of its meshes with morph targets
+// when |morphOnly|) into the (possibly halved) view.
+function frameCamera(object, morphOnly = false) {
+  const box = new THREE.Box3();
+  if (!morphOnly) box.setFromObject(object);
+  else object.traverse((o) => { if (o.isMesh && o.geometry.morphAttributes.position) box.union(new THREE.Box3().setFromObject(o)); });
   if (box.isEmpty()) return;
   const sphere = box.getBoundingSphere(new THREE.Sphere());
   const r = sphere.radius || 1;
@@ -383,8 +425,8 @@ async function load(decodedSource, originalSource) {
     setStatus('loading ' + decodedSource.name + '...');
     await DMCDecoder.ready;
     const [dBytes, oBytes] = await Promise.all([decodedSource.bytes(), originalSource ? originalSource.bytes() : null]);
-    const decoded = await parseGLB(dBytes, decodedSource.name);
-    const original = oBytes ? await parseGLB(oBytes, originalSource.name) : null;
+    const decoded = await parseGLB(dBytes, decodedSource.name, decodedSource.path);
+    const original = oBytes ? await parseGLB(oBytes, originalSource.name, originalSource.path) : null;
     for (const s of [state.decoded, state.original]) if (s && s.mixer) s.mixer.stopAllAction();
     state.decoded = decoded;
     state.original = original;
@@ -418,7 +460,7 @@ async function load(decodedSource, originalSource) {
 }
 
 function urlSource(url) {
-  return { name: url.split('/').pop(), bytes: () => fetchBytes(url) };
+  return { name: url.split('/').pop(), path: url.slice(0, url.lastIndexOf('/') + 1), bytes: () => fetchBytes(url) };
 }
 function fileSource(file) {
   return { name: file.name, bytes: () => file.arrayBuffer() };
@@ -472,6 +514,8 @@ window.viewer = {
   setFrame,
   get frameCount() { return state.frameTimes.length; },
   setMode(m) { state.mode = m; applyMode(); if (state.decoded) frameCamera(state.decoded.gltf.scene); render(); },
+  // The camera on the meshes with morph targets (a face on a full avatar).
+  focusMorphs() { frameCamera(state.decoded.gltf.scene, true); render(); },
   pause() { state.playing = false; $('play').textContent = 'play'; },
   // SHA-256 of each decoded primitive's morph target arrays, concatenated
   // (the decoder's target-major output).
@@ -481,8 +525,16 @@ window.viewer = {
       const g = object.geometry;
       const entry = { key, position: await sha256Hex(g.morphAttributes.position.map((a) => a.array)) };
       if (g.morphAttributes.normal) entry.normal = await sha256Hex(g.morphAttributes.normal.map((a) => a.array));
+      if (g.morphAttributes.tangent) entry.tangent = await sha256Hex(g.morphAttributes.tangent.map((a) => a.array));
       out.push(entry);
     }
+    return out;
+  },
+  get bounds() { return state.decoded ? state.decoded.bounds : null; },
+  // Every mesh's morph influences, in scene order.
+  influences() {
+    const out = [];
+    state.decoded.gltf.scene.traverse((o) => { if (o.morphTargetInfluences) out.push(...o.morphTargetInfluences); });
     return out;
   },
   // Renders and reads the canvas back: the share of pixels that differ from

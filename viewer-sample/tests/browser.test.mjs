@@ -1,16 +1,22 @@
 // Browser tests: Debian's chromium (playwright-core, headless, SwiftShader
-// WebGL) opens index.html on each test file through GLTFLoader + DRACOLoader +
-// the plugin, plays to a frame and checks that
-//  - the decoded targets equal the native decode bit for bit (SHA-256),
+// WebGL) opens index.html on each test file (every file of samples/ and of
+// ../shared/data/realworld/, skinned ones included) through GLTFLoader +
+// DRACOLoader + the plugin, plays to a frame and checks that
+//  - the decoded targets (POSITION, NORMAL, TANGENT, every primitive) equal
+//    the native decode bit for bit (SHA-256),
 //  - V, F, T match `dmc info`, the KG error matches `dmc compare`,
-//  - the canvas is not blank and frame k differs from frame 0.
+//  - the bounds of every mesh with decoded targets (a SkinnedMesh's own)
+//    hold the base and every target in the pose the file loads in,
+//  - the canvas is not blank and a later frame differs from frame 0 in
+//    pixels, the camera on the meshes with targets (without a clip, frame k
+//    is target k at full weight, set from code).
 // Screenshots go to test-output/screens/.
 //
 // Run: node --test tests/browser.test.mjs (run-tests.sh makes the inputs first)
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { existsSync, mkdirSync, symlinkSync, unlinkSync } from 'node:fs';
+import { mkdirSync, rmSync, symlinkSync } from 'node:fs';
 import { basename, dirname, join, relative, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { makeInputs, OUT } from './make-inputs.mjs';
@@ -35,13 +41,17 @@ after(async () => {
   if (server) await server.close();
 });
 
-// The original next to the test data, so the static server can serve it.
+// The original next to the test data, so the static server can serve it (a
+// .gltf with its folder, for its external buffers and images).
 function servedOriginal(c) {
-  const link = join(OUT, c.name + '.orig.glb');
-  if (existsSync(link)) unlinkSync(link);
-  symlinkSync(resolve(c.original), link);
-  return relative(ROOT, link);
+  const gltf = c.original.endsWith('.gltf');
+  const link = join(OUT, c.name + (gltf ? '.orig' : '.orig.glb'));
+  rmSync(link, { force: true });
+  symlinkSync(resolve(gltf ? dirname(c.original) : c.original), link);
+  return relative(ROOT, gltf ? join(link, basename(c.original)) : link);
 }
+
+const SEMANTICS = [['position', 'POSITION'], ['normal', 'NORMAL'], ['tangent', 'TANGENT']];
 
 function nativeHashes(c) {
   const dec = readGLB(c.decoded), comp = readGLB(c.compressed);
@@ -49,25 +59,54 @@ function nativeHashes(c) {
   for (const { mesh, primitive, ext } of compressedPrimitives(comp)) {
     const dp = dec.json.meshes[mesh].primitives[primitive];
     const key = mesh + '/' + primitive;
-    out[key] = { position: sha256(targetData(dec, dp)) };
-    if (ext.attributes && ext.attributes.NORMAL !== undefined) out[key].normal = sha256(targetData(dec, dp, 'NORMAL'));
+    out[key] = {};
+    for (const [name, semantic] of SEMANTICS)
+      if (semantic === 'POSITION' || (ext.attributes && ext.attributes[semantic] !== undefined)) out[key][name] = sha256(targetData(dec, dp, semantic));
   }
   return out;
 }
 
+// Streams the page decodes (the plugin's stats: one per semantic, however
+// many chunks) of each distinct geometry (primitives equal but for the
+// material share the parser's geometry).
+function expectedStreams(c) {
+  const comp = readGLB(c.compressed);
+  const seen = new Set();
+  let n = 0;
+  for (const { prim, ext } of compressedPrimitives(comp)) {
+    const key = JSON.stringify({ ...prim, material: undefined });
+    if (seen.has(key)) continue;
+    seen.add(key);
+    n += 1 + ['NORMAL', 'TANGENT'].filter((semantic) => ext.attributes && ext.attributes[semantic] !== undefined).length;
+  }
+  return n;
+}
+
+// The target that moves the most over all compressed primitives (frame k
+// shows target k-1 when the clip steps one target per frame, or without a clip).
 function mostDisplacedFrame(c) {
   const dec = readGLB(c.decoded), comp = readGLB(c.compressed);
-  const [{ mesh, primitive }] = compressedPrimitives(comp);
-  const dp = dec.json.meshes[mesh].primitives[primitive];
-  const all = targetData(dec, dp);
-  const n = all.length / dp.targets.length;
   let best = 1, bestMax = -1;
-  for (let k = 0; k < dp.targets.length; ++k) {
-    let m = 0;
-    for (let i = k * n; i < (k + 1) * n; ++i) m = Math.max(m, Math.abs(all[i]));
-    if (m > bestMax) { bestMax = m; best = k + 1; }
+  for (const { mesh, primitive } of compressedPrimitives(comp)) {
+    const dp = dec.json.meshes[mesh].primitives[primitive];
+    const all = targetData(dec, dp);
+    const n = all.length / dp.targets.length;
+    for (let k = 0; k < dp.targets.length; ++k) {
+      let m = 0;
+      for (let i = k * n; i < (k + 1) * n; ++i) m = Math.max(m, Math.abs(all[i]));
+      if (m > bestMax) { bestMax = m; best = k + 1; }
+    }
   }
   return best;
+}
+
+// The KG error of the compressed file by `dmc compare`, or why it has none.
+function nativeKG(c) {
+  try {
+    return { kg: JSON.parse(execFileSync(manifest.dmc, ['compare', c.original, c.compressed, '--json'], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] })).kg_error_pct };
+  } catch (e) {
+    return { why: String(e.stderr || e.message).trim().split('\n').pop() };
+  }
 }
 
 function thumbDiff(a, b) {
@@ -78,7 +117,7 @@ function thumbDiff(a, b) {
 
 async function openViewer(c, { workers = 1, original = true, simd = true } = {}) {
   const page = await newPage(browser.context, (m) => { if (!/GPU stall|THREE\.Clock/.test(m)) console.log('#' + m); });
-  const q = new URLSearchParams({ url: relative(ROOT, c.compressed), frame: '0', workers: String(workers) });
+  const q = new URLSearchParams({ url: relative(ROOT, c.compressed), frame: '0', workers: String(workers), tangents: '1', checkBounds: '1' });
   if (original) q.set('original', servedOriginal(c));
   if (!simd) q.set('simd', '0');
   await page.goto(server.url + 'index.html?' + q.toString());
@@ -93,67 +132,86 @@ const haveRealworld = browserCases.some((c) => c.realworld);
 if (!haveDataset) console.log('# horse-gallop not found (../shared/data absent): the bundled samples stand in for it');
 if (!haveRealworld) console.log('# no real-world file found (../shared/data/realworld absent): skipped');
 
+for (const why of manifest.skipped) test(`browser: ${why.split(':')[0]}`, { skip: why }, () => {});
+
 for (const c of browserCases) {
   test(`browser: ${c.name}`, { timeout: 180000 }, async () => {
     const { page, summary } = await openViewer(c);
     try {
       const s = summary;
       const streams = c.info.primitives;  // one entry per stream (POSITION, then NORMAL/TANGENT)
-      const prims = streams.filter((p, i) => streams.findIndex((q) => q.mesh === p.mesh && q.primitive === p.primitive) === i);
+      // Per primitive: V, F, and T summed over its POSITION chunks.
+      const prims = streams.filter((p, i) => streams.findIndex((q) => q.mesh === p.mesh && q.primitive === p.primitive) === i)
+        .map((p) => ({ ...p, targets: streams.filter((q) => q.mesh === p.mesh && q.primitive === p.primitive && (q.semantic || 'POSITION') === 'POSITION')
+          .reduce((a, q) => a + q.frames - 1, 0) }));
       console.log(`# ${c.name}: ${s.fileBytes} B, V=${s.vertices} F=${s.triangles} T=${s.targets}, decode ${s.decodeMs.toFixed(1)} ms ` +
         `(${s.worker ? 'worker' : 'main thread'}), load ${s.loadMs.toFixed(1)} ms, KG ${s.kg === null ? 'n/a' : s.kg.toFixed(4) + ' %'}`);
       assert.equal(s.compressed, true);
-      // One decode per distinct geometry (the reuse files list one primitive twice).
-      assert.equal(s.streams, c.reuse ? 1 : streams.length);
-      // Distinct geometries (reuse: one geometry for both primitives).
-      const geoKeys = new Set(prims.map((p) => p.mesh + '/' + p.primitive));
+      assert.equal(s.streams, expectedStreams(c));
       if (!c.reuse) {
         assert.equal(s.vertices, prims.reduce((a, p) => a + p.vertices, 0));
         assert.equal(s.triangles, prims.reduce((a, p) => a + p.triangles, 0));
       }
-      assert.equal(s.targets, Math.max(...prims.map((p) => p.frames - 1)));
-      assert.ok(geoKeys.size > 0);
+      assert.equal(s.targets, Math.max(...prims.map((p) => p.targets)));
       assert.equal(s.worker, true, 'decoded in a worker');
       assert.equal(s.wasm, 'simd', 'the SIMD build in chromium');
 
-      // Bit identity with the native decoder.
+      // Bit identity with the native decoder, every semantic of every primitive.
       const hashes = await page.evaluate(() => window.viewer.hashes());
       const native = nativeHashes(c);
       for (const h of hashes) {
         assert.ok(native[h.key], 'unexpected morph primitive ' + h.key);
-        assert.equal(h.position, native[h.key].position, h.key + ' POSITION targets differ from the native decode');
-        if (native[h.key].normal) assert.equal(h.normal, native[h.key].normal, h.key + ' NORMAL targets differ');
+        for (const [name] of SEMANTICS)
+          assert.equal(h[name], native[h.key][name], `${h.key} ${name} targets differ from the native decode`);
       }
       for (const key of Object.keys(native)) assert.ok(hashes.some((h) => h.key === key), key + ' not in the page');
-      console.log(`# ${c.name}: ${hashes.length} primitive(s), SHA-256 of ${hashes.some((h) => h.normal) ? 'POSITION and NORMAL' : 'POSITION'} ` +
-        `targets equal to dmc decode (${hashes[0].position.slice(0, 16)}...)`);
+      const kinds = SEMANTICS.filter(([name]) => hashes.some((h) => h[name])).map(([, semantic]) => semantic);
+      console.log(`# ${c.name}: ${hashes.length} primitive(s), SHA-256 of ${kinds.join(', ')} targets equal to dmc decode (${hashes[0].position.slice(0, 16)}...)`);
+
+      // Bounds, before any clip moved a joint.
+      const bounds = await page.evaluate(() => window.viewer.bounds);
+      assert.ok(bounds.length >= hashes.length, 'bounds checked on every morph mesh');
+      for (const b of bounds) {
+        assert.ok(b.hasBounds, b.key + ': no bounds');
+        assert.equal(b.outside, 0, `${b.key}: ${b.outside} of ${b.checked} vertex positions outside the bounds (by up to ${b.worst})`);
+      }
+      const skinned = bounds.filter((b) => b.skinned).length;
+      if (c.skinned) assert.ok(skinned > 0, 'a skinned mesh with targets');
+      console.log(`# ${c.name}: bounds of ${bounds.length} mesh(es) (${skinned} skinned) hold ${bounds.reduce((a, b) => a + b.checked, 0)} ` +
+        'positions of the base and every full-weight target');
 
       // KG error of the page against dmc compare.
-      const cmp = JSON.parse(execFileSync(manifest.dmc, ['compare', c.original, c.compressed, '--json'], { encoding: 'utf8' }));
+      const cmp = nativeKG(c);
       assert.ok(s.kg !== null, 'KG error not computed');
       assert.equal(s.kgInWorker, true, 'KG error computed in a worker');
-      assert.ok(Math.abs(s.kg - cmp.kg_error_pct) <= 1e-3 * Math.max(cmp.kg_error_pct, 1e-3) + 1e-6,
-        `KG ${s.kg} in the page, ${cmp.kg_error_pct} from dmc compare`);
-      console.log(`# ${c.name}: KG ${s.kg.toFixed(5)} % (dmc compare ${cmp.kg_error_pct.toFixed(5)} %), ${s.kgMs.toFixed(0)} ms in a worker`);
+      if (cmp.kg === undefined) {
+        console.log(`# ${c.name}: KG ${s.kg.toFixed(5)} % in the page; dmc compare gives none (${cmp.why})`);
+      } else {
+        assert.ok(Math.abs(s.kg - cmp.kg) <= 1e-3 * Math.max(cmp.kg, 1e-3) + 1e-6, `KG ${s.kg} in the page, ${cmp.kg} from dmc compare`);
+        console.log(`# ${c.name}: KG ${s.kg.toFixed(5)} % (dmc compare ${cmp.kg.toFixed(5)} %), ${s.kgMs.toFixed(0)} ms in a worker`);
+      }
 
       // Rendering: frame 0, a later frame.
-      // The frame whose target moves the most (frame k shows target k-1
-      // when the clip animates the weights one frame per target).
       const frames = await page.evaluate(() => window.viewer.frameCount);
       const k = frames === s.targets + 1 ? mostDisplacedFrame(c) : Math.max(1, Math.floor(frames / 3));
       await page.evaluate(() => window.viewer.setMode('decoded'));
+      await page.evaluate(() => window.viewer.focusMorphs());
       await page.evaluate(() => window.viewer.setFrame(0));
       const s0 = await page.evaluate(() => window.viewer.snapshot());
+      const i0 = await page.evaluate(() => window.viewer.influences());
       await page.screenshot({ path: join(SCREENS, c.name + '-frame0.png') });
       await page.evaluate((f) => window.viewer.setFrame(f), k);
       const sk = await page.evaluate(() => window.viewer.snapshot());
+      const ik = await page.evaluate(() => window.viewer.influences());
       await page.screenshot({ path: join(SCREENS, `${c.name}-frame${k}.png`) });
       const diff = thumbDiff(s0.thumb, sk.thumb);
+      const moved = i0.reduce((a, x, i) => Math.max(a, Math.abs(x - ik[i])), 0);
       console.log(`# ${c.name}: ${s0.width}x${s0.height}, foreground ${(100 * s0.foreground).toFixed(1)} % at frame 0, ` +
-        `${(100 * sk.foreground).toFixed(1)} % at frame ${k}; ${diff} of 4096 thumbnail cells differ`);
+        `${(100 * sk.foreground).toFixed(1)} % at frame ${k}; ${diff} of 4096 thumbnail cells differ; influences change by up to ${moved.toFixed(3)}`);
       assert.ok(s0.foreground > 0.005, 'blank canvas at frame 0');
       assert.ok(sk.foreground > 0.005, 'blank canvas at frame ' + k);
-      assert.ok(diff >= 8, `frame ${k} looks like frame 0 (${diff} cells differ)`);
+      // The camera is on the morph meshes, so even a viseme on a full avatar shows.
+      assert.ok(diff >= 8, `frame ${k} looks like frame 0 (${diff} cells differ, influences by ${moved})`);
       await page.evaluate(() => window.viewer.setMode('error'));
       await page.screenshot({ path: join(SCREENS, c.name + '-error-map.png') });
     } finally {

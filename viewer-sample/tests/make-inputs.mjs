@@ -1,8 +1,10 @@
 // Makes the test inputs with the native dmc binary ($DMC, default
 // /work/main/build/converter/dmc, else ../build/converter/dmc): compressed
 // files, their native decodes (`dmc decode`, the reference for bit identity)
-// and a manifest, in test-output/data/. Datasets that are absent are skipped
-// with a message. Nothing here is committed.
+// and a manifest, in test-output/data/. Every file of samples/ and of
+// ../shared/data/realworld/ goes to the browser with default settings; the
+// real-world files that are absent are skipped with a message. Nothing here
+// is committed.
 //
 // Usage: node tests/make-inputs.mjs [--quick]   (--quick: bundled samples only)
 import { execFileSync } from 'node:child_process';
@@ -93,6 +95,18 @@ function withReuse(src, dst) {
   writeGLB(dst, json, g.bin);
 }
 
+// ../shared/data/realworld/: every file, default settings (.gltf inputs have
+// external .bin and images; dmc writes a self-contained GLB).
+export const REALWORLD = [
+  ['avatar-visemes', 'avatar-visemes.glb', { skinned: true }],
+  ['robot-expressive', 'robot-expressive.glb'],  // skinned, but its morph head is not
+  ['flamingo', 'flamingo.glb'],
+  ['parrot', 'parrot.glb'],
+  ['realworld-horse', 'horse.glb'],
+  ['MorphStressTest', 'MorphStressTest/MorphStressTest.gltf'],
+  ['AnimatedMorphCube', 'AnimatedMorphCube/AnimatedMorphCube.gltf'],
+];
+
 function stamp(parts) {
   return JSON.stringify(parts.map((p) => (typeof p === 'string' && existsSync(p) ? [p, statSync(p).mtimeMs, statSync(p).size] : p)));
 }
@@ -142,6 +156,11 @@ export function makeInputs({ quick = false, log = console.log } = {}) {
 
   const samples = join(ROOT, 'samples');
   encode('wave-sheet', join(samples, 'wave-sheet.glb'), [], { browser: true });
+  encode('bending-tube', join(samples, 'bending-tube.glb'), [], { browser: true });
+  encode('blob-moon', join(samples, 'blob-moon.glb'), [], { browser: true });
+  encode('skinned-face', join(samples, 'skinned-face.glb'), [], { browser: true, skinned: true });
+  encode('skinned-face-raw', join(samples, 'skinned-face.glb'), ['--base', 'raw'], { skinned: true });
+  encode('skinned-face-reuse', join(samples, 'skinned-face.glb'), [], { derive: withReuse, browser: true, reuse: true, skinned: true });
   encode('bending-tube-raw', join(samples, 'bending-tube.glb'), ['--base', 'raw']);
   encode('blob-moon-fallback', join(samples, 'blob-moon.glb'), ['--fallback', '--base', 'raw']);
   encode('wave-sheet-fallback', join(samples, 'wave-sheet.glb'), ['--fallback']);
@@ -155,9 +174,7 @@ export function makeInputs({ quick = false, log = console.log } = {}) {
   encode('bending-tube-reuse-raw', join(samples, 'bending-tube.glb'), ['--base', 'raw'], { derive: withReuse, reuse: true });
   if (!quick) {
     encode('horse-gallop', join(SHARED, 'horse-gallop.glb'), [], { browser: true, dataset: true });
-    encode('flamingo', join(SHARED, 'realworld/flamingo.glb'), [], { browser: true, realworld: true });
-    encode('realworld-horse', join(SHARED, 'realworld/horse.glb'), [], { realworld: true });
-    encode('robot-expressive', join(SHARED, 'realworld/robot-expressive.glb'), [], { realworld: true });
+    for (const [name, file, extra] of REALWORLD) encode(name, join(SHARED, 'realworld', file), [], { browser: true, realworld: true, ...extra });
     encode('robot-expressive-raw', join(SHARED, 'realworld/robot-expressive.glb'), ['--base', 'raw'], { browser: true, realworld: true });
   }
   const manifest = { dmc, cases, skipped };

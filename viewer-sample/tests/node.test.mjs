@@ -9,6 +9,7 @@ import { existsSync, readFileSync } from 'node:fs';
 import { gzipSync } from 'node:zlib';
 import { dirname, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { Vector3 } from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { DMCDecoder, createDMCDecoder } from '../src/dmc-decoder.js';
 import { DMCMeshMorphCompression } from '../src/DMCMeshMorphCompression.js';
@@ -20,26 +21,41 @@ const WASM = resolve(HERE, '../build/dmc_decoder.wasm');
 const manifest = makeInputs({ quick: process.env.DMC_QUICK === '1', log: () => {} });
 for (const s of manifest.skipped) console.log('# skipped input ' + s);
 
-const STREAMS = [['POSITION', (e) => e.bufferView], ['NORMAL', (e) => e.attributes && e.attributes.NORMAL], ['TANGENT', (e) => e.attributes && e.attributes.TANGENT]];
+// Each semantic's stream views in target order: POSITION's bufferView then
+// its "chunks"; NORMAL and TANGENT one view or an array.
+const list = (v) => (v === undefined ? [] : Array.isArray(v) ? v : [v]);
+const STREAMS = [['POSITION', (e) => [e.bufferView, ...(e.chunks || [])]], ['NORMAL', (e) => list(e.attributes && e.attributes.NORMAL)],
+  ['TANGENT', (e) => list(e.attributes && e.attributes.TANGENT)]];
 
 // Every stream of a case, with the inputs a loader would pass: the triangle
 // list and base positions of the natively decoded file (Draco expanded in
-// the order the Draco decoder produces).
+// the order the Draco decoder produces). A stream may be split into chunks
+// of consecutive targets: |streams| lists them, |expected| is all targets.
 function streamsOf(c) {
   const comp = readGLB(c.compressed), dec = readGLB(c.decoded);
   const out = [];
   for (const { mesh, primitive, ext } of compressedPrimitives(comp)) {
     const dp = dec.json.meshes[mesh].primitives[primitive];
-    for (const [semantic, view] of STREAMS) {
-      const v = view(ext);
-      if (v === undefined) continue;
+    for (const [semantic, views] of STREAMS) {
+      const v = views(ext);
+      if (!v.length) continue;
       out.push({
-        mesh, primitive, semantic, stream: bufferViewBytes(comp, v),
+        mesh, primitive, semantic, streams: v.map((x) => bufferViewBytes(comp, x)),
         triangles: primitiveTriangles(dec, dp), base: accessorArray(dec, dp.attributes.POSITION),
         expected: dp.targets.some((t) => t[semantic] !== undefined) ? targetData(dec, dp, semantic) : null,
       });
     }
   }
+  return out;
+}
+
+// Decodes a semantic's chunks in order and concatenates them.
+async function decodeChunks(decoder, s, async = false) {
+  const parts = [];
+  for (const stream of s.streams) parts.push(async ? await decoder.decodeAsync(stream, s.triangles, s.base) : decoder.decode(stream, s.triangles, s.base));
+  const out = new Float32Array(parts.reduce((a, p) => a + p.length, 0));
+  let o = 0;
+  for (const p of parts) { out.set(p, o); o += p.length; }
   return out;
 }
 
@@ -123,27 +139,31 @@ for (const c of manifest.cases) {
       await decoder.ready;
       for (const s of streams) {
         const where = `mesh ${s.mesh} primitive ${s.primitive} ${s.semantic}`;
-        const info = decoder.info(s.stream);
-        if (s.semantic === 'POSITION') {
-          const ni = c.info.primitives.find((p) => p.mesh === s.mesh && p.primitive === s.primitive);
-          assert.ok(ni, where + ': not in dmc info');
+        let floats = 0, T = 0;
+        s.streams.forEach((stream, chunk) => {
+          const info = decoder.info(stream);
+          const ni = c.info.primitives.find((p) => p.mesh === s.mesh && p.primitive === s.primitive &&
+            (p.semantic || 'POSITION') === s.semantic && (p.chunk || 0) === chunk);
+          assert.ok(ni, where + ' chunk ' + chunk + ': not in dmc info');
           assert.equal(info.vertexCount, ni.vertices, where);
           assert.equal(info.targetCount + 1, ni.frames, where);
           assert.equal(info.basisSize, ni.basis_size, where);
-          assert.equal(s.stream.length, ni.stream_bytes, where);
-        }
-        const out = decoder.decode(s.stream, s.triangles, s.base);
-        assert.equal(out.length, info.outputFloats);
+          assert.equal(stream.length, ni.stream_bytes, where);
+          floats += info.outputFloats;
+          T += info.targetCount;
+        });
+        const out = await decodeChunks(decoder, s);
+        assert.equal(out.length, floats);
         if (s.expected) assert.equal(sha256(out), sha256(s.expected), `${where} (${variant}): hash differs from the native decode`);
-        const again = await decoder.decodeAsync(s.stream, s.triangles, s.base);
+        const again = await decodeChunks(decoder, s, true);
         assert.equal(sha256(again), sha256(out), where + ': decodeAsync differs');
-        console.log(`# ${c.name} ${where} (${variant}): V=${info.vertexCount} T=${info.targetCount} N=${info.basisSize} sha256 ${sha256(out).slice(0, 16)} = native`);
+        console.log(`# ${c.name} ${where} (${variant}): V=${s.base.length / 3} T=${T} in ${s.streams.length} stream(s), sha256 ${sha256(out).slice(0, 16)} = native`);
       }
     }
   });
 
-  if (!c.draco) {
-    test(`${c.name}: GLTFLoader plugin in Node gives the native targets`, async () => {
+  if (!c.draco || c.skinned) {
+    test(`${c.name}: GLTFLoader plugin in Node gives the native targets`, { skip: c.draco && 'Draco in the file (no DRACOLoader in Node)' }, async () => {
       const gltf = await parseWithPlugin(c.compressed);
       const { geometries: geos, objects } = geometries(gltf);
       const dec = readGLB(c.decoded);
@@ -180,6 +200,9 @@ for (const c of manifest.cases) {
               const x = base[3 * v + a] + morphs[k].array[3 * v + a];
               assert.ok(x >= g.boundingBox.min.getComponent(a) - 1e-6 && x <= g.boundingBox.max.getComponent(a) + 1e-6, key + ': bounding box');
             }
+        // A SkinnedMesh's own bounds (set in afterRoot, the skeleton bound)
+        // hold every full-weight target as three.js skins it.
+        for (const o of objects.get(key)) if (o.isSkinnedMesh) checkSkinnedBounds(o, key);
         // Weights and names as the file has them.
         const meshDef = comp.json.meshes[mesh];
         for (const o of objects.get(key)) {
@@ -201,10 +224,30 @@ for (const c of manifest.cases) {
   }
 }
 
+function checkSkinnedBounds(o, key) {
+  assert.ok(o.skeleton, key + ': skeleton bound');
+  assert.ok(o.boundingBox && o.boundingSphere, key + ': skinned bounds set after load');
+  const inf = o.morphTargetInfluences, saved = inf.slice(), p = new Vector3();
+  const eps = 1e-5 * o.boundingBox.min.distanceTo(o.boundingBox.max);
+  let n = 0;
+  for (let k = -1; k < inf.length; ++k) {
+    inf.fill(0);
+    if (k >= 0) inf[k] = 1;
+    for (let v = 0; v < o.geometry.attributes.position.count; ++v, ++n) {
+      o.getVertexPosition(v, p);
+      assert.ok(o.boundingBox.distanceToPoint(p) <= eps, `${key}: target ${k} vertex ${v} outside the skinned box`);
+      assert.ok(p.distanceTo(o.boundingSphere.center) <= o.boundingSphere.radius + eps, `${key}: target ${k} vertex ${v} outside the skinned sphere`);
+    }
+  }
+  saved.forEach((w, i) => { inf[i] = w; });
+  console.log(`# ${key}: skinned bounds hold ${n} skinned positions (base and every target)`);
+}
+
 test('errors: truncated, corrupt, wrong connectivity, wrong base', async () => {
   await DMCDecoder.ready;
   const c = manifest.cases.find((x) => x.name === 'wave-sheet');
-  const [s] = streamsOf(c);
+  const [{ streams: [stream], triangles, base: b0, expected }] = streamsOf(c);
+  const s = { stream, triangles, base: b0, expected };
   const code = (f) => { try { f(); } catch (e) { return e.code; } return 0; };
   assert.equal(code(() => DMCDecoder.decode(s.stream.subarray(0, 20), s.triangles, s.base)), -2);
   const bad = s.stream.slice();
@@ -224,7 +267,8 @@ test('errors: truncated, corrupt, wrong connectivity, wrong base', async () => {
     code(() => DMCDecoder.decode(x, s.triangles, s.base));
   }
   // The module still works afterwards.
-  assert.equal(sha256(DMCDecoder.decode(s.stream, s.triangles, s.base)), sha256(s.expected));
+  const again = DMCDecoder.decode(s.stream, s.triangles, s.base);
+  assert.equal(sha256(again), sha256(s.expected.subarray(0, again.length)));
 });
 
 test('decoders from bytes and compiled modules; plugin errors', async () => {

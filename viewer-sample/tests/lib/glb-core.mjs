@@ -24,27 +24,39 @@ export function bufferViewBytes(gltf, index) {
 const COMPONENTS = { SCALAR: 1, VEC2: 2, VEC3: 3, VEC4: 4, MAT4: 16 };
 const TYPES = { 5120: Int8Array, 5121: Uint8Array, 5122: Int16Array, 5123: Uint16Array, 5125: Uint32Array, 5126: Float32Array };
 
-// Accessor data as a fresh typed array of its component type (plain views only:
-// no sparse; strided views are gathered). null when the accessor has no data.
+// Accessor data as a fresh typed array of its component type (strided views
+// gathered, sparse substitutions applied over the view or zeros). null when
+// the accessor has neither a view nor sparse data (dmc's data-less targets).
 export function accessorArray(gltf, index) {
   const acc = gltf.json.accessors[index];
-  if (acc.bufferView === undefined) return null;
-  if (acc.sparse) throw new Error('sparse accessors are not supported here');
+  if (acc.bufferView === undefined && !acc.sparse) return null;
   const Type = TYPES[acc.componentType];
   const n = COMPONENTS[acc.type], count = acc.count;
-  const bv = gltf.json.bufferViews[acc.bufferView];
-  const bytes = bufferViewBytes(gltf, acc.bufferView);
-  const stride = bv.byteStride || n * Type.BYTES_PER_ELEMENT;
   const out = new Type(count * n);
+  if (acc.bufferView !== undefined) {
+    const bv = gltf.json.bufferViews[acc.bufferView];
+    readElements(bufferViewBytes(gltf, acc.bufferView), acc.byteOffset || 0, bv.byteStride || n * Type.BYTES_PER_ELEMENT,
+      acc.componentType, n, count, (i, c, x) => { out[i * n + c] = x; });
+  }
+  if (acc.sparse) {
+    const s = acc.sparse, idx = new Array(s.count);
+    readElements(bufferViewBytes(gltf, s.indices.bufferView), s.indices.byteOffset || 0, TYPES[s.indices.componentType].BYTES_PER_ELEMENT,
+      s.indices.componentType, 1, s.count, (i, c, x) => { idx[i] = x; });
+    readElements(bufferViewBytes(gltf, s.values.bufferView), s.values.byteOffset || 0, n * Type.BYTES_PER_ELEMENT,
+      acc.componentType, n, s.count, (i, c, x) => { out[idx[i] * n + c] = x; });
+  }
+  return out;
+}
+
+function readElements(bytes, offset, stride, componentType, n, count, put) {
   const dv = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
-  const base = acc.byteOffset || 0;
+  const size = TYPES[componentType].BYTES_PER_ELEMENT;
   const get = {
     5120: (o) => dv.getInt8(o), 5121: (o) => dv.getUint8(o), 5122: (o) => dv.getInt16(o, true),
     5123: (o) => dv.getUint16(o, true), 5125: (o) => dv.getUint32(o, true), 5126: (o) => dv.getFloat32(o, true),
-  }[acc.componentType];
+  }[componentType];
   for (let i = 0; i < count; ++i)
-    for (let c = 0; c < n; ++c) out[i * n + c] = get(base + i * stride + c * Type.BYTES_PER_ELEMENT);
-  return out;
+    for (let c = 0; c < n; ++c) put(i, c, get(offset + i * stride + c * size));
 }
 
 // The triangle list a loader sees: indices (or 0..count-1), strips and fans
