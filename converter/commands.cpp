@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <map>
 #include <mutex>
@@ -102,6 +104,13 @@ FileResult encode_file(const std::string& input, const std::string& output, gltf
   return r;
 }
 
+// The report's notes and the one the command adds, for text and JSON alike.
+std::vector<std::string> notes_of(const FileResult& r) {
+  std::vector<std::string> notes = r.report.notes;
+  if (r.report.primitives.empty()) notes.push_back("no primitive has POSITION morph targets");
+  return notes;
+}
+
 Json result_json(const FileResult& r) {
   auto sections = [](const EncodeStats& s) {
     return Json{{"header", s.section_bytes[0]}, {"average", s.section_bytes[1]}, {"basis", s.section_bytes[2]},
@@ -135,7 +144,7 @@ Json result_json(const FileResult& r) {
                                {"basis_size", x.second.basis_size}};
     j["primitives"].push_back(e);
   }
-  j["notes"] = r.report.notes;
+  j["notes"] = notes_of(r);
   j["animation_bytes_saved"] = r.report.animation_bytes_saved;
   return j;
 }
@@ -157,8 +166,7 @@ void print_result(const FileResult& r) {
                   p.draco_position_bits);
     std::printf("\n");
   }
-  for (const auto& n : r.report.notes) std::printf("note: %s\n", n.c_str());
-  if (r.report.primitives.empty()) std::printf("note: no primitive has POSITION morph targets\n");
+  for (const auto& n : notes_of(r)) std::printf("note: %s\n", n.c_str());
   std::printf("%s: %llu -> %llu bytes (%.1fx), %.3f bpfv\n", r.output.c_str(), (unsigned long long)r.in_bytes,
               (unsigned long long)r.out_bytes, r.out_bytes ? double(r.in_bytes) / double(r.out_bytes) : 0.0, r.bpfv);
 }
@@ -206,8 +214,9 @@ int run_encode(const EncodeArgs& a) {
   const unsigned workers = unsigned(std::min<size_t>(files, a.threads > 0 ? size_t(a.threads) : cores));
   o.threads = a.threads > 0 ? std::max(1, a.threads / int(workers)) : std::max(1, int(cores / workers));
   if (!a.out_dir.empty()) {
-    struct stat sb;
-    if (stat(a.out_dir.c_str(), &sb) != 0 || !S_ISDIR(sb.st_mode)) return fail("--out-dir " + a.out_dir + " is not a directory");
+    std::error_code ec;
+    std::filesystem::create_directories(a.out_dir, ec);
+    if (!std::filesystem::is_directory(a.out_dir)) return fail("--out-dir " + a.out_dir + " is not a directory and cannot be created");
   }
 
   ProgressLine progress(!a.quiet && !a.json);
@@ -295,30 +304,75 @@ int run_decode(const DecodeArgs& a) {
   return 0;
 }
 
+namespace {
+
+std::string target_label(const gltf::TargetError& t) {
+  return t.name.empty() ? "target " + std::to_string(t.index) : "target " + std::to_string(t.index) + " '" + t.name + "'";
+}
+
+Json null_if_nan(double x) { return std::isfinite(x) ? Json(x) : Json(); }
+
+Json target_json(const gltf::TargetError& t) {
+  Json j = {{"index", t.index}, {"rms", t.rms}, {"max", t.max}, {"max_relative", null_if_nan(t.max_relative())},
+            {"max_frame", t.max_frame}, {"max_displacement", t.max_displacement}};
+  j["name"] = t.name.empty() ? Json() : Json(t.name);
+  return j;
+}
+
+Json primitive_json(const gltf::PrimitiveComparison& p) {
+  Json targets = Json::array();
+  for (const auto& t : p.targets) targets.push_back(target_json(t));
+  Json j = {{"mesh", p.mesh}, {"primitive", p.primitive}, {"candidate_mesh", p.candidate_mesh},
+            {"candidate_primitive", p.candidate_primitive}, {"vertices", p.vertices}, {"frames", p.frames},
+            {"kg_error_pct", p.error.kg_pct()}, {"max_error", p.error.max_error},
+            {"base_max_error", p.base_max_error}, {"vertices_matched_by_trajectory", p.reordered},
+            {"targets", targets}};
+  j["name"] = p.name.empty() ? Json() : Json(p.name);
+  return j;
+}
+
+Json worst_json(const gltf::Comparison& c) {
+  int w = c.worst_primitive();
+  if (w < 0) return Json();
+  const gltf::PrimitiveComparison& p = c.per_primitive[size_t(w)];
+  const gltf::TargetError& t = p.targets[size_t(p.worst_target())];
+  Json j = {{"mesh", p.mesh}, {"primitive", p.primitive}, {"index", t.index}, {"max", t.max},
+            {"max_relative", t.max_relative()}};
+  j["name"] = t.name.empty() ? Json() : Json(t.name);
+  return j;
+}
+
+}  // namespace
+
 int run_compare(const CompareArgs& a) {
   gltf::Document orig, cand;
   Status st = gltf::load_document(a.original, &orig);
   if (!st.ok) return fail(st.message);
   st = gltf::load_document(a.candidate, &cand);
   if (!st.ok) return fail(st.message);
-  std::vector<gltf::MorphFrames> fo, fc;
-  st = gltf::extract_frames(orig, &fo);
-  if (!st.ok) return fail(a.original + ": " + st.message);
-  st = gltf::extract_frames(cand, &fc);
-  if (!st.ok) return fail(a.candidate + ": " + st.message);
   gltf::Comparison c;
-  st = gltf::compare_frames(fo, fc, &c);
+  st = gltf::compare_documents(orig, cand, &c);
   if (!st.ok) return fail(a.candidate + ": " + st.message);
   double bpfv = 8.0 * double(cand.file_bytes) / double(c.vertex_frames);
   if (a.json) {
+    Json prims = Json::array();
+    for (const auto& p : c.per_primitive) prims.push_back(primitive_json(p));
     Json j = {{"vertices", c.vertices}, {"frames", c.frames}, {"bytes", cand.file_bytes},
               {"bpfv", bpfv}, {"kg_error_pct", c.error.kg_pct()}, {"max_error", c.error.max_error},
-              {"primitives", c.primitives}, {"vertices_matched_by_trajectory", c.reordered}};
+              {"base_max_error", c.base_max_error}, {"worst_target", worst_json(c)},
+              {"primitives", c.primitives}, {"compared", prims}, {"vertices_matched_by_trajectory", c.reordered}};
     std::printf("%s\n", j.dump().c_str());
-  } else {
-    std::printf("vertices %u, frames %u, %llu bytes, %.4f bpfv, KG error %.5f%%, max error %.6g%s\n", c.vertices,
-                c.frames, (unsigned long long)cand.file_bytes, bpfv, c.error.kg_pct(), c.error.max_error,
-                c.reordered ? " (vertices matched by trajectory)" : "");
+    return 0;
+  }
+  std::printf("vertices %u, frames %u, %llu bytes, %.4f bpfv, KG error %.5f%%, max error %.6g%s\n", c.vertices,
+              c.frames, (unsigned long long)cand.file_bytes, bpfv, c.error.kg_pct(), c.error.max_error,
+              c.reordered ? " (vertices matched by trajectory)" : "");
+  int w = c.worst_primitive();
+  if (w >= 0) {
+    const gltf::PrimitiveComparison& p = c.per_primitive[size_t(w)];
+    const gltf::TargetError& t = p.targets[size_t(p.worst_target())];
+    std::printf("worst target: mesh %d primitive %d %s: max error %.6g, %.3g%% of its largest displacement %.6g\n",
+                p.mesh, p.primitive, target_label(t).c_str(), t.max, 100 * t.max_relative(), t.max_displacement);
   }
   return 0;
 }

@@ -66,10 +66,15 @@ int main(int argc, char** argv) {
   e->add_flag("--json", enc.json, "print the result as JSON");
   e->add_flag("-q,--quiet", enc.quiet, "print nothing on success");
 
+  // -q for the commands other than encode (which also hides its progress
+  // line): their output goes to stdout and errors to stderr, so silencing
+  // stdout is all it takes.
+  bool quiet = false;
   dmc::cli::DecodeArgs dec;
   CLI::App* d = app.add_subcommand("decode", "expand dmc streams into a plain glTF/GLB");
   d->add_option("input", dec.input, "input .glb")->required()->check(CLI::ExistingFile);
   d->add_option("-o,--output", dec.output, "output .glb or .gltf")->required();
+  d->add_flag("-q,--quiet", quiet, "print nothing on success");
 
   dmc::cli::CompareArgs cmp;
   CLI::App* c = app.add_subcommand("compare", "error and size of a candidate against the original");
@@ -78,11 +83,13 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   c->add_flag("--json", cmp.json, "print one JSON object");
+  c->add_flag("-q,--quiet", quiet, "print nothing on success (the exit status tells)");
 
   dmc::cli::InfoArgs inf;
   CLI::App* i = app.add_subcommand("info", "describe the dmc streams of a file");
   i->add_option("file", inf.file, "a .glb with dmc streams")->required()->check(CLI::ExistingFile);
   i->add_flag("--json", inf.json, "print one JSON object");
+  i->add_flag("-q,--quiet", quiet, "print nothing on success");
 
   dmc::cli::BenchArgs bench;
   CLI::App* b = app.add_subcommand("bench", "time the decoder on the dmc streams of a file");
@@ -92,6 +99,7 @@ int main(int argc, char** argv) {
                 "also time meshopt decoding the target bufferViews of this gltfpack file, in the same process")
       ->check(CLI::ExistingFile);
   b->add_flag("--json", bench.json, "print one JSON object");
+  b->add_flag("-q,--quiet", quiet, "print nothing on success");
 
   try {
     app.parse(argc, argv);
@@ -116,6 +124,10 @@ int main(int argc, char** argv) {
   enc.error_given = err_opt->count() > 0;
   enc.fixed = bits_opt->count() > 0;
 
+  if (quiet && !std::freopen("/dev/null", "w", stdout)) {
+    std::fprintf(stderr, "dmc: error: cannot silence the output\n");
+    return 1;
+  }
   try {
     if (*e) return dmc::cli::run_encode(enc);
     if (*d) return dmc::cli::run_decode(dec);

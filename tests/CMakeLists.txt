@@ -13,7 +13,8 @@ add_executable(dmc_tests
   unit/gltf_test.cpp
   unit/dataset_test.cpp
   unit/file_options_test.cpp
-  unit/reconstruct_test.cpp)
+  unit/reconstruct_test.cpp
+  unit/compare_test.cpp)
 target_include_directories(dmc_tests PRIVATE ${CMAKE_SOURCE_DIR}/libdmc/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dmc_tests PRIVATE dmc_gltf GTest::gtest_main)
 target_compile_definitions(dmc_tests PRIVATE
