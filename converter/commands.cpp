@@ -139,6 +139,23 @@ Json result_json(const FileResult& r) {
                   {"pca", s.seconds_pca}, {"search", s.seconds_search}, {"final", s.seconds_final},
                   {"total", p.seconds_total}}}});
     }
+    if (!p.target_extent.empty()) {
+      e["kind"] = gltf::morph_kind_name(p.kind);
+      e["representation"] = p.representation;
+      e["base_max_error"] = p.base_max_error;
+      e["max_error"] = p.base_max_error;
+      Json targets = Json::array();
+      for (size_t t = 0; t < p.target_extent.size(); ++t) {
+        Json x = {{"index", t}, {"extent", p.target_extent[t]}, {"max_error", p.target_error[t]},
+                  {"displacement_error", p.displacement_error[t]}};
+        x["relative_error"] = p.target_extent[t] > 0 ? Json(p.displacement_error[t] / p.target_extent[t]) : Json();
+        if (t < p.target_names.size()) x["name"] = p.target_names[t];
+        if (t < p.target_bound.size()) x["bound"] = p.target_bound[t];
+        e["max_error"] = std::max(e["max_error"].get<double>(), p.target_error[t]);
+        targets.push_back(x);
+      }
+      e["targets"] = targets;
+    }
     for (const auto& x : p.extra)
       e["streams"][x.first] = {{"stream_bytes", x.second.stream_bytes}, {"kg_error_pct", x.second.kg_error_pct},
                                {"basis_size", x.second.basis_size}};
@@ -149,6 +166,33 @@ Json result_json(const FileResult& r) {
   return j;
 }
 
+// The largest vertex error of any frame loaders show at weight 1 (or the
+// base's, where that is larger).
+double worst_frame_error(const gltf::PrimitiveReport& p) {
+  double m = p.base_max_error;
+  for (double e : p.target_error) m = std::max(m, e);
+  return p.target_error.empty() ? p.stats.max_error : m;
+}
+
+// The target whose displacement error is largest against its own motion
+// (-1 if none moves).
+int worst_target(const gltf::PrimitiveReport& p) {
+  int w = -1;
+  double worst = -1;
+  for (size_t t = 0; t < p.target_extent.size(); ++t)
+    if (p.target_extent[t] > 0 && p.displacement_error[t] / p.target_extent[t] > worst) {
+      worst = p.displacement_error[t] / p.target_extent[t];
+      w = int(t);
+    }
+  return w;
+}
+
+std::string target_label(const gltf::PrimitiveReport& p, int t) {
+  if (size_t(t) < p.target_names.size() && !p.target_names[size_t(t)].empty())
+    return "'" + p.target_names[size_t(t)] + "'";
+  return std::to_string(t);
+}
+
 void print_result(const FileResult& r) {
   for (const auto& p : r.report.primitives) {
     const EncodeStats& s = p.stats;
@@ -157,10 +201,16 @@ void print_result(const FileResult& r) {
                   p.primitive, p.draco_position_bits, (unsigned long long)p.draco_bytes);
       continue;
     }
-    std::printf("mesh %d primitive %d: %u vertices, %u frames, N=%u k=%.2f: KG error %.4f%%, "
-                "max error %.4g, stream %llu bytes",
-                p.mesh, p.primitive, s.vertex_count, s.target_count + 1, s.basis_size, s.quant_bits, s.kg_error_pct,
-                s.max_error, (unsigned long long)s.stream_bytes);
+    std::printf("mesh %d primitive %d: %s, %u vertices, %u targets, ", p.mesh, p.primitive,
+                gltf::morph_kind_name(p.kind), s.vertex_count, s.target_count);
+    if (p.representation == "per-target") std::printf("one stream per target");
+    else std::printf("N=%u k=%.2f", s.basis_size, s.quant_bits);
+    std::printf(": KG error %.4f%%, max error %.4g", s.kg_error_pct, worst_frame_error(p));
+    int w = p.kind == gltf::MorphKind::kBlendshapes ? worst_target(p) : -1;
+    if (w >= 0)
+      std::printf(", worst target %s %.3g%% of its motion", target_label(p, w).c_str(),
+                  100 * p.displacement_error[size_t(w)] / p.target_extent[size_t(w)]);
+    std::printf(", stream %llu bytes", (unsigned long long)s.stream_bytes);
     if (p.draco_bytes)
       std::printf(", Draco base %llu bytes (%d-bit positions)", (unsigned long long)p.draco_bytes,
                   p.draco_position_bits);
@@ -200,6 +250,11 @@ int run_encode(const EncodeArgs& a) {
   o.rdo = a.rdo;
   fo.base = a.base == "raw" ? gltf::BaseMode::kRaw : gltf::BaseMode::kDraco;
   fo.draco_all = a.draco_all;
+  fo.max_error = a.max_error;
+  fo.target_error_pct = a.target_error;
+  fo.representation = a.representation == "pca"          ? gltf::Representation::kPca
+                      : a.representation == "per-target" ? gltf::Representation::kPerTarget
+                                                         : gltf::Representation::kAuto;
   fo.fallback = a.fallback;
   fo.sparse_animations = !a.keep_animations;
   fo.target_normals = a.target_normals == "keep"        ? gltf::TargetNormals::kKeep
@@ -207,6 +262,7 @@ int run_encode(const EncodeArgs& a) {
                                                         : gltf::TargetNormals::kCompress;
   fo.normal_error_pct = a.normal_error;
   fo.draco.position_bits = a.draco_position_bits;
+  fo.draco.weight_bits = a.weight_bits;
   if (!(a.normal_error > 0)) return fail("--normal-error must be a positive percentage");
 
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());

@@ -20,9 +20,12 @@ struct EncodeArgs {
   double rdo = 1.0;
   int threads = 0;
   std::string base = "draco", target_normals = "compress";
-  bool draco_all = false, fallback = false, keep_animations = false;
+  bool draco_all = true, fallback = false, keep_animations = false;
+  std::string representation = "auto";
+  double max_error = 0, target_error = 1.0;
   double normal_error = 1.0;
   int draco_position_bits = 0;
+  int weight_bits = 8;
   bool json = false, quiet = false;
   bool error_given = false, fixed = false;
 };

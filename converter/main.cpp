@@ -48,7 +48,20 @@ int main(int argc, char** argv) {
   e->add_option("--draco-position-bits", enc.draco_position_bits,
                 "Draco position quantisation (default: chosen from the error target)")
       ->check(CLI::Range(4, 24));
-  e->add_flag("--draco-all", enc.draco_all, "also Draco-compress primitives without morph targets");
+  e->add_option("--max-error", enc.max_error,
+                "every vertex of every target within this distance, in POSITION units (default: no bound)")
+      ->check(CLI::PositiveNumber);
+  e->add_option("--target-error", enc.target_error,
+                "blendshapes: each target within this percentage of its own largest displacement (default 1; 0: off)")
+      ->check(CLI::NonNegativeNumber);
+  e->add_option("--representation", enc.representation,
+                "targets under error bounds: auto (default: blendshapes try both, the smaller kept), pca or per-target")
+      ->check(CLI::IsMember({"auto", "pca", "per-target"}));
+  e->add_flag("--draco-all,!--keep-static", enc.draco_all,
+              "Draco-compress primitives without morph targets too (default; --keep-static leaves them as they are)");
+  e->add_option("--weight-bits", enc.weight_bits,
+                "skin weights in Draco as normalised 8- or 16-bit integers, each vertex's sum kept (default 8; 0: floats)")
+      ->check(CLI::IsMember({0, 8, 16}));
   e->add_flag("--fallback", enc.fallback,
               "also keep float32 targets so viewers without the dmc plugin play the file");
   e->add_option("--target-normals", enc.target_normals,

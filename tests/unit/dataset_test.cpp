@@ -112,16 +112,40 @@ TEST_P(RealWorld, DefaultTargetMetPerPrimitive) {
   Status st = gltf::encode_document(&doc, o, &report);
   ASSERT_TRUE(st.ok) << st.message;
   ASSERT_FALSE(report.primitives.empty());
-  for (const auto& p : report.primitives) EXPECT_LE(p.stats.kg_error_pct, o.codec.error_pct);
+  std::vector<const gltf::PrimitiveReport*> morph;
+  for (const auto& p : report.primitives)
+    if (!p.target_extent.empty()) morph.push_back(&p);
+  for (const auto* p : morph) {
+    if (p->kind == gltf::MorphKind::kFrameSequence) {
+      EXPECT_LE(p->stats.kg_error_pct, o.codec.error_pct);
+      continue;
+    }
+    // Blendshapes: every target within its own bound, 1 % of its motion.
+    ASSERT_EQ(p->target_bound.size(), p->target_extent.size());
+    for (size_t t = 0; t < p->target_bound.size(); ++t) {
+      EXPECT_LE(p->displacement_error[t], p->target_bound[t]) << GetParam() << " target " << t;
+      EXPECT_LE(p->target_bound[t], std::max(0.01 * p->target_extent[t], 1e-5)) << GetParam() << " target " << t;
+    }
+  }
   ASSERT_TRUE(gltf::decode_document(&doc).ok);
   std::vector<gltf::MorphFrames> fo, fd;
   ASSERT_TRUE(gltf::extract_frames(orig, &fo).ok);
   ASSERT_TRUE(gltf::extract_frames(doc, &fd).ok);
   ASSERT_EQ(fo.size(), fd.size());
+  ASSERT_EQ(fo.size(), morph.size());
   for (size_t i = 0; i < fo.size(); ++i) {
     gltf::Comparison c;
     ASSERT_TRUE(gltf::compare_frames({fo[i]}, {fd[i]}, &c).ok);
-    EXPECT_LE(c.error.kg_pct(), o.codec.error_pct * 1.001) << GetParam() << " primitive " << i;
+    if (morph[i]->kind == gltf::MorphKind::kFrameSequence) {
+      EXPECT_LE(c.error.kg_pct(), o.codec.error_pct * 1.001) << GetParam() << " primitive " << i;
+      continue;
+    }
+    // The same bound, measured independently on the decoded file.
+    ASSERT_EQ(c.per_primitive.size(), 1u);
+    ASSERT_EQ(c.per_primitive[0].targets.size(), morph[i]->target_bound.size());
+    for (size_t t = 0; t < morph[i]->target_bound.size(); ++t)
+      EXPECT_LE(c.per_primitive[0].targets[t].max, morph[i]->target_bound[t] * 1.001)
+          << GetParam() << " primitive " << i << " target " << t;
   }
 }
 

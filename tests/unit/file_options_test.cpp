@@ -304,7 +304,15 @@ TEST(FileOptions, ExternalBufferGltf) {
     ASSERT_TRUE(gltf::extract_frames(c, &fc).ok);
     gltf::Comparison cmp;
     ASSERT_TRUE(gltf::compare_frames(fo, fc, &cmp).ok);
-    EXPECT_LE(cmp.error.kg_pct(), o.codec.error_pct) << name;
+    // No clip drives the grid's targets: blendshapes, each target within
+    // its bound (1 % of its own motion).
+    ASSERT_EQ(report.primitives.size(), 2u);  // the grid, and a target-less primitive Draco-compressed too
+    const gltf::PrimitiveReport& p = report.primitives[0];
+    EXPECT_EQ(p.kind, gltf::MorphKind::kBlendshapes);
+    ASSERT_EQ(cmp.per_primitive.size(), 1u);
+    ASSERT_EQ(cmp.per_primitive[0].targets.size(), p.target_bound.size());
+    for (size_t t = 0; t < p.target_bound.size(); ++t)
+      EXPECT_LE(cmp.per_primitive[0].targets[t].max, p.target_bound[t] * 1.001) << name << " target " << t;
   }
 }
 

@@ -40,7 +40,11 @@ struct MorphPrimitive {
   }
 };
 
-enum class RateMode { kErrorTarget, kFixed };
+// kErrorTarget: the KG error (Eq. 16) of all frames at most error_pct.
+// kFixed: the given N and k. kMaxError: every vertex of target t within
+// max_error[t] (Euclidean distance, model units) of its original position in
+// that frame; one value bounds every target.
+enum class RateMode { kErrorTarget, kFixed, kMaxError };
 
 // The PCA and the rate choice of one encode, reusable by a second encode of
 // the same animation whose base differs only by a little quantisation (the
@@ -52,6 +56,7 @@ struct EncodeOptions {
   double error_pct = 0.05;   // KG error target (Eq. 16), percent
   double quant_bits = 6.0;   // k of Q = E(l) / 2^k, for kFixed
   uint32_t basis_size = 16;  // N, for kFixed
+  std::vector<double> max_error;  // per target (or one for all), for kMaxError
   uint8_t strategy = 2;      // 0..3: S0..S3
   uint8_t cost = 1;          // 0: K_l, 1: K_e
   uint8_t predictor = 1;     // 0: parallelogram, 1: geometry-guided (uses the base)
@@ -76,6 +81,7 @@ struct EncodeStats {
   double quant_step = 0;    // Q = E(l) / 2^k in model units
   double kg_error_pct = 0;  // error the decoder delivers, every frame incl. base
   double max_error = 0;     // largest vertex distance over all frames
+  std::vector<double> target_max_error;  // largest vertex distance in each target's frame
   uint64_t section_bytes[DMC_SECTION_COUNT] = {0, 0, 0, 0, 0};
   uint64_t stream_bytes = 0;
   double seconds_pca = 0, seconds_search = 0, seconds_final = 0;

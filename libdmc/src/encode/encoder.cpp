@@ -57,6 +57,7 @@ double estimate_err_sq(const Problem& pr, const Pca& pca, const std::vector<doub
 struct Encoded {
   std::vector<uint8_t> stream;
   double err_sq = 0, max_err = 0;
+  std::vector<double> target_max;  // per target frame
 };
 
 // Rate estimate in bits, from the rounded exact-PCA features (no refit).
@@ -100,9 +101,11 @@ Status encode_exact(const Problem& pr, const Pca& pca, uint32_t n, int q8, const
                          (p.error_detail ? p.error_detail : dmc_result_string(r)));
   double e = pr.base_err_sq, mx = pr.base_max_err;
   const size_t frame = size_t(pr.V) * 3;
+  out->target_max.assign(pr.T, 0.0);
   for (size_t f = 0; f < pr.T; ++f) {
     const float* got = dec.data() + f * frame;
     const float* target = pr.src_targets + f * frame;
+    double& tmax = out->target_max[f];
     for (size_t i = 0; i < frame; i += 3) {
       double d2 = 0;
       for (int a = 0; a < 3; ++a) {
@@ -111,8 +114,10 @@ Status encode_exact(const Problem& pr, const Pca& pca, uint32_t n, int q8, const
         d2 += d * d;
       }
       e += d2;
-      mx = std::max(mx, std::sqrt(d2));
+      tmax = std::max(tmax, d2);
     }
+    tmax = std::sqrt(tmax);
+    mx = std::max(mx, tmax);
   }
   if (!std::isfinite(e)) return Status::Error("decoded targets overflow float32: the data's scale is too large");
   out->err_sq = e;
@@ -252,6 +257,15 @@ double largest_coefficient(const Problem& pr, const Pca& pca) {
   return top;
 }
 
+// The finest step features allow: they must stay inside the coded range,
+// with room for rounding, Q >= max |c| / 2^23. The leading components'
+// largest coefficients are measured; the others are at most
+// sqrt(lambda_j) <= sqrt(lambda_K).
+int finest_q8(const Problem& pr, const Pca& pca) {
+  const double top = largest_coefficient(pr, pca);
+  return top > 0 ? std::min(kMaxQ8, int(std::floor(256 * std::log2(pr.mean_edge * std::exp2(23.0) / top)))) : kMaxQ8;
+}
+
 // Settles k (and N if need be) on the exact decoded error. The error above
 // what quantisation cannot remove (base, truncation) scales as Q^2, so each
 // step aims at the budget on that model; the smallest stream that meets the
@@ -261,12 +275,7 @@ Status refine(const Problem& pr, const Pca& pca, const EncodeOptions& o, double 
   uint32_t n = *n_io;
   int q8 = *q8_io;
   const uint32_t n_limit = std::min<uint32_t>(uint32_t(pca.values.size()), 1024);
-  // Features must stay inside the coded range, with room for rounding:
-  // Q >= max |c| / 2^23. The leading components' largest coefficients are
-  // measured; the others are at most sqrt(lambda_j) <= sqrt(lambda_K).
-  const double top = largest_coefficient(pr, pca);
-  const int q_cap =
-      top > 0 ? std::min(kMaxQ8, int(std::floor(256 * std::log2(pr.mean_edge * std::exp2(23.0) / top)))) : kMaxQ8;
+  const int q_cap = finest_q8(pr, pca);
   bool have = false;
   Encoded enc;
   auto consider = [&](uint32_t nn, int qq) -> Status {
@@ -325,6 +334,114 @@ Status refine(const Problem& pr, const Pca& pca, const EncodeOptions& o, double 
     char msg[160];
     std::snprintf(msg, sizeof msg, "cannot reach the error target: the best found is %.5f%% (N=%u)",
                   pr.denom_sq > 0 ? 100.0 * std::sqrt(enc.err_sq / pr.denom_sq) : 0.0, n);
+    return Status::Error(msg);
+  }
+  return Status::Ok();
+}
+
+double worst_ratio(const std::vector<double>& err, const std::vector<double>& bound) {
+  double r = 0;
+  for (size_t t = 0; t < err.size(); ++t) r = std::max(r, err[t] / bound[t]);
+  return r;
+}
+
+// Per-target truncation error (largest vertex distance in each target's
+// frame) of the first n components, for n = 0, 1, ... until every target is
+// within |enough| of its bound or nmax is reached. Index n of the result.
+std::vector<std::vector<double>> truncation_max(const Problem& pr, const Pca& pca, uint32_t nmax,
+                                                const std::vector<double>& bound, double enough) {
+  const uint32_t V = pr.V, T = pr.T;
+  std::vector<double> coef = pca_coefficients(pca, pr.disp.data(), V, nmax);
+  std::vector<float> r(size_t(V) * 3 * T);  // vertex-major trajectories minus the average
+  for (uint32_t t = 0; t < T; ++t)
+    for (uint32_t v = 0; v < V; ++v)
+      for (uint32_t a = 0; a < 3; ++a)
+        r[size_t(v) * 3 * T + 3 * t + a] = float(pr.disp[(size_t(t) * V + v) * 3 + a] - pca.mean[3 * t + a]);
+  std::vector<std::vector<double>> out;
+  for (uint32_t n = 0;; ++n) {
+    std::vector<double> worst(T, 0.0);
+    for (uint32_t v = 0; v < V; ++v) {
+      const float* x = &r[size_t(v) * 3 * T];
+      for (uint32_t t = 0; t < T; ++t) {
+        double d2 = double(x[3 * t]) * x[3 * t] + double(x[3 * t + 1]) * x[3 * t + 1] + double(x[3 * t + 2]) * x[3 * t + 2];
+        worst[t] = std::max(worst[t], d2);
+      }
+    }
+    for (double& w : worst) w = std::sqrt(w);
+    out.push_back(worst);
+    if (n == nmax || worst_ratio(worst, bound) <= enough) return out;
+    for (uint32_t v = 0; v < V; ++v) {
+      float* x = &r[size_t(v) * 3 * T];
+      const float c = float(coef[size_t(v) * nmax + n]);
+      for (uint32_t d = 0; d < 3 * T; ++d) x[d] -= c * float(pca.vectors(d, n));
+    }
+  }
+}
+
+// Max-error rate control: N from the truncation error each target can
+// afford, then the coarsest step whose decoded stream keeps every target
+// within its bound, found by bisection on exact encodes (rounding is not
+// monotone in the step, but the exact check makes every result valid).
+// Among a few N the smallest stream wins.
+Status refine_max_error(const Problem& pr, const Pca& pca, const EncodeOptions& o, const std::vector<double>& bound,
+                        uint32_t* n_out, int* q8_out, Encoded* best, uint32_t* exact) {
+  uint32_t nmax = 0;
+  while (nmax < pca.values.size() && pca.values[nmax] > 1e-14 * pca.total_energy) ++nmax;
+  nmax = std::min<uint32_t>(nmax, 1024);
+  std::vector<std::vector<double>> trunc = truncation_max(pr, pca, nmax, bound, 0.25);
+  std::vector<uint32_t> ns;
+  for (double level : {0.6, 0.4, 0.25})
+    for (uint32_t n = 0; n < trunc.size(); ++n)
+      if (worst_ratio(trunc[n], bound) <= level) {
+        if (std::find(ns.begin(), ns.end(), n) == ns.end()) ns.push_back(n);
+        break;
+      }
+  if (ns.empty()) ns.push_back(uint32_t(trunc.size() - 1));
+  const int q_cap = finest_q8(pr, pca);
+  bool have = false;
+  Encoded enc;
+  auto meets = [&](uint32_t n, int q8, bool* ok) -> Status {
+    Status st = encode_exact(pr, pca, n, q8, o, &enc);
+    ++*exact;
+    if (!st.ok) return st;
+    *ok = worst_ratio(enc.target_max, bound) <= 1.0;
+    if (*ok && (!have || enc.stream.size() < best->stream.size())) {
+      *best = enc;
+      *n_out = n;
+      *q8_out = q8;
+      have = true;
+    }
+    return Status::Ok();
+  };
+  for (uint32_t n : ns) {
+    // Rounding error per coordinate is about Q / 2: start there.
+    double room = 1e300;
+    for (size_t t = 0; t < bound.size(); ++t) room = std::min(room, bound[t] - trunc[n][t]);
+    room = std::max(room, 1e-3 * *std::min_element(bound.begin(), bound.end()));
+    int q8 = std::min(q_cap, int(std::lround(256 * std::log2(pr.mean_edge / room))));
+    bool ok = false;
+    Status st = meets(n, q8, &ok);
+    if (!st.ok) return st;
+    int pass = ok ? q8 : INT32_MAX, fail = ok ? INT32_MIN : q8;
+    for (int i = 0; i < 12 && (pass == INT32_MAX || fail == INT32_MIN); ++i) {
+      int next = pass == INT32_MAX ? std::min(q_cap, fail + 256) : pass - 256;
+      if (pass == INT32_MAX && fail >= q_cap) break;
+      st = meets(n, next, &ok);
+      if (!st.ok) return st;
+      (ok ? pass : fail) = next;
+    }
+    if (pass == INT32_MAX) continue;
+    while (fail != INT32_MIN && pass - fail > 16) {
+      int mid = (pass + fail) / 2;
+      st = meets(n, mid, &ok);
+      if (!st.ok) return st;
+      (ok ? pass : fail) = mid;
+    }
+  }
+  if (!have) {
+    char msg[200];
+    std::snprintf(msg, sizeof msg, "cannot reach the max-error bound: the worst target is at %.3g times its bound (N=%u)",
+                  worst_ratio(enc.target_max, bound), ns.back());
     return Status::Error(msg);
   }
   return Status::Ok();
@@ -404,6 +521,19 @@ Status encode_morph(const MorphPrimitive& prim, const EncodeOptions& o, std::vec
     st = encode_exact(pr, pca, n, q8, o, &enc);
     if (!st.ok) return st;
     s.seconds_final = seconds_since(t2);
+  } else if (o.mode == RateMode::kMaxError) {
+    std::vector<double> bound = o.max_error;
+    if (bound.size() == 1) bound.assign(pr.T, bound[0]);
+    if (bound.size() != pr.T) return Status::Error("max-error bounds: one per target, or one for all");
+    for (double b : bound) {
+      if (!(b > 0) || !std::isfinite(b)) return Status::Error("max-error bound must be a positive number");
+      if (b <= pr.base_max_err) return Status::Error("max-error bound is below the error of the base mesh alone");
+    }
+    s.seconds_search = seconds_since(t1);
+    auto t2 = Clock::now();
+    st = refine_max_error(pr, pca, o, bound, &n, &q8, &enc, &s.exact_encodes);
+    if (!st.ok) return st;
+    s.seconds_final = seconds_since(t2);
   } else {
     if (!(o.error_pct > 0) || !std::isfinite(o.error_pct))
       return Status::Error("error target must be a positive percentage");
@@ -469,6 +599,7 @@ Status encode_morph(const MorphPrimitive& prim, const EncodeOptions& o, std::vec
   s.quant_step = q_of(pr, q8);
   s.kg_error_pct = pr.denom_sq > 0 ? 100.0 * std::sqrt(enc.err_sq / pr.denom_sq) : 0.0;
   s.max_error = enc.max_err;
+  s.target_max_error = enc.target_max;
   s.section_bytes[DMC_SECTION_HEADER] = h.header_bytes;
   for (int i = 0; i < kSectionCount; ++i) s.section_bytes[i + 1] = h.section_size[i];
   s.stream_bytes = enc.stream.size();

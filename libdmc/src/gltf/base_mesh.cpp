@@ -337,7 +337,58 @@ Status read_base_mesh(const Document& doc, const Json& prim, BaseMesh* out) {
   return Status::Ok();
 }
 
-Status encode_draco(const BaseMesh& in, const DracoSettings& s, DracoResult* out) {
+namespace {
+
+// Float skin weights become normalised 8- or 16-bit integers, which Draco
+// codes losslessly and compactly (as floats it would store them raw, 16
+// bytes a vertex). Each vertex's weights that sum to 1 are rounded so that
+// their integers sum to exactly 255 (65535), keeping them normalised as
+// glTF requires; others are rounded one by one. A weight moves by at most
+// one unit of the integer.
+BaseMesh with_integer_weights(const BaseMesh& in, int bits) {
+  BaseMesh out = in;
+  if (bits <= 0) return out;
+  const double top = bits <= 8 ? 255 : 65535;
+  std::vector<VertexAttribute*> sets;
+  for (VertexAttribute& a : out.attributes)
+    if (a.semantic.rfind("WEIGHTS_", 0) == 0 && a.component_type == 5126) sets.push_back(&a);
+  if (sets.empty()) return out;
+  std::vector<std::pair<double, double*>> row;
+  for (uint32_t v = 0; v < out.vertex_count; ++v) {
+    row.clear();
+    double sum = 0;
+    for (VertexAttribute* a : sets)
+      for (int c = 0; c < a->components; ++c) {
+        double& w = a->values[size_t(v) * a->components + c];
+        w = std::max(0.0, std::min(1.0, w));
+        sum += w;
+        row.emplace_back(0.0, &w);
+      }
+    const bool normalised = std::fabs(sum - 1.0) < 1e-3;
+    double left = top;
+    for (auto& [frac, w] : row) {
+      double x = normalised ? *w / sum * top : *w * top;
+      double whole = normalised ? std::floor(x) : std::nearbyint(x);
+      frac = x - whole;
+      *w = whole;
+      left -= whole;
+    }
+    if (!normalised) continue;
+    // Largest remainders first; ties to the earlier weight, deterministically.
+    std::stable_sort(row.begin(), row.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (size_t i = 0; left > 0.5 && i < row.size(); ++i, left -= 1) *row[i].second += 1;
+  }
+  for (VertexAttribute* a : sets) {
+    a->component_type = bits <= 8 ? 5121 : 5123;
+    a->normalized = true;
+  }
+  return out;
+}
+
+}  // namespace
+
+Status encode_draco(const BaseMesh& original, const DracoSettings& s, DracoResult* out) {
+  const BaseMesh in = with_integer_weights(original, s.weight_bits);
   // Draco quantises over bounding boxes in float32: NaN, infinity or a box
   // wider than float's range crashes it.
   for (const VertexAttribute& a : in.attributes)

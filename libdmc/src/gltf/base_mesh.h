@@ -43,10 +43,13 @@ Status read_base_mesh(const Document& doc, const Json& primitive, BaseMesh* out)
 
 struct DracoSettings {
   int position_bits = 14;
-  int normal_bits = 10;
+  int normal_bits = 8;  // gltfpack's default precision for normals and tangents
   int texcoord_bits = 12;
   int color_bits = 10;
   int generic_bits = 0;  // other float attributes: 0 keeps them lossless
+  // Float WEIGHTS_n as normalised integers of 8 or 16 bits (gltfpack's
+  // default is 8); 0 keeps them as floats.
+  int weight_bits = 8;
   int encode_speed = 0, decode_speed = 5;
   bool valence = true;  // Edgebreaker submethod: valence (smaller) or standard
 };

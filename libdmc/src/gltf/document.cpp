@@ -333,6 +333,17 @@ Status parse_document(std::vector<uint8_t> file, const std::string& dir, Documen
     err = one_line(err);
     return Status::Error(err.empty() ? "cannot parse glTF" : err);
   }
+  // A .gltf's size is that of every file it is made of.
+  auto external = [](const Json& obj) {
+    const Json& uri = member(obj, "uri");
+    return uri.is_string() && uri.get<std::string>().rfind("data:", 0) != 0;
+  };
+  const Json& buffers = member(doc->json, "buffers");
+  for (size_t i = 0; i < model.buffers.size() && i < buffers.size(); ++i)
+    if (external(buffers[i])) doc->file_bytes += model.buffers[i].data.size();
+  const Json& images = member(doc->json, "images");
+  for (const auto& kv : doc->uri_images)
+    if (size_t(kv.first) < images.size() && external(images[size_t(kv.first)])) doc->file_bytes += kv.second.size();
   doc->buffers.clear();
   for (auto& b : model.buffers) doc->buffers.push_back(std::move(b.data));
   for (auto& kv : doc->uri_images)
@@ -416,9 +427,108 @@ size_t append_aligned(std::vector<uint8_t>* bin, const uint8_t* data, size_t siz
   return offset;
 }
 
+// The byte ranges of a view its accessors use, for a view that only
+// accessors refer to: a view shared by several primitives (one index buffer
+// for a whole avatar) keeps only what is still referenced once some of them
+// have moved into Draco. Empty when the view must be copied whole.
+struct ViewUse {
+  bool whole = false;
+  std::vector<size_t> accessors;
+};
+
+std::vector<ViewUse> view_uses(Json& root, size_t nviews) {
+  std::vector<ViewUse> uses(nviews);
+  std::vector<size_t> refs(nviews, 0);
+  for_each_view_ref(root, [&](Json& ref) {
+    int64_t v = ref.get<int64_t>();
+    if (v >= 0 && size_t(v) < nviews) ++refs[size_t(v)];
+  });
+  const Json& accessors = member(root, "accessors");
+  for (size_t i = 0; i < accessors.size(); ++i) {
+    const Json& a = accessors[i];
+    if (!a.is_object() || !a.contains("bufferView") || !a["bufferView"].is_number_integer()) continue;
+    int64_t v = a["bufferView"].get<int64_t>();
+    if (v >= 0 && size_t(v) < nviews) uses[size_t(v)].accessors.push_back(i);
+  }
+  for (size_t v = 0; v < nviews; ++v) uses[v].whole = uses[v].accessors.size() != refs[v];
+  return uses;
+}
+
+// [begin, end) of accessor |a| in its view, or false if not a plain
+// vector or scalar accessor that fits.
+bool accessor_range(const Json& a, const Json& view, size_t view_size, size_t* begin, size_t* end) {
+  static const std::map<std::string, int> comps = {{"SCALAR", 1}, {"VEC2", 2}, {"VEC3", 3}, {"VEC4", 4}};
+  int ct = a.value("componentType", 0);
+  int size = ct == 5120 || ct == 5121 ? 1 : ct == 5122 || ct == 5123 ? 2 : ct == 5125 || ct == 5126 ? 4 : 0;
+  auto it = comps.find(a.value("type", ""));
+  int64_t count = a.value("count", int64_t(-1)), offset = a.value("byteOffset", int64_t(0));
+  if (!size || it == comps.end() || count < 0 || offset < 0) return false;
+  const int64_t elem = int64_t(size) * it->second, stride = view.value("byteStride", elem);
+  if (stride < elem || count > int64_t(1) << 40) return false;
+  const int64_t length = count ? stride * (count - 1) + elem : 0;
+  if (uint64_t(offset) + uint64_t(length) > view_size) return false;
+  *begin = size_t(offset);
+  *end = size_t(offset + length);
+  return true;
+}
+
+// Appends the parts of a view its accessors use (4-byte aligned, so each
+// accessor keeps its alignment) and moves their byteOffsets; false if the
+// view is better copied whole.
+bool append_used_parts(const uint8_t* data, size_t size, const Json& view, const ViewUse& use, Json& accessors,
+                       std::vector<uint8_t>* bin, size_t* view_offset, size_t* view_length) {
+  if (use.whole || use.accessors.empty()) return false;
+  std::vector<std::pair<size_t, size_t>> parts;
+  std::vector<std::pair<size_t, size_t>> ranges;
+  for (size_t i : use.accessors) {
+    size_t b, e;
+    if (!accessor_range(accessors[i], view, size, &b, &e)) return false;
+    ranges.emplace_back(b / 4 * 4, std::min(size, (e + 3) / 4 * 4));
+  }
+  std::sort(ranges.begin(), ranges.end());
+  for (const auto& r : ranges)
+    if (!parts.empty() && r.first <= parts.back().second) parts.back().second = std::max(parts.back().second, r.second);
+    else parts.push_back(r);
+  size_t used = 0;
+  for (const auto& p : parts) used += p.second - p.first;
+  if (used + 64 >= size) return false;
+  while (bin->size() % 4) bin->push_back(0);
+  *view_offset = bin->size();
+  std::vector<size_t> moved;  // new start of each part, relative to the view
+  for (const auto& p : parts) {
+    moved.push_back(bin->size() - *view_offset);
+    bin->insert(bin->end(), data + p.first, data + p.second);
+  }
+  *view_length = bin->size() - *view_offset;
+  for (size_t i : use.accessors) {
+    Json& a = accessors[i];
+    size_t off = size_t(a.value("byteOffset", int64_t(0)));
+    size_t k = size_t(std::upper_bound(parts.begin(), parts.end(), std::make_pair(off, SIZE_MAX)) - parts.begin()) - 1;
+    a["byteOffset"] = moved[k] + (off - parts[k].first);
+  }
+  return true;
+}
+
+// The compressed bytes a meshopt view's extension points at, bounds-checked.
+Status meshopt_source(const Document& doc, const Json& view, const uint8_t** data, size_t* size) {
+  const Json& ext = member(member(view, "extensions"), view[kMeshoptDecoded].get<std::string>().c_str());
+  int64_t b = ext.value("buffer", int64_t(-1)), off = ext.value("byteOffset", int64_t(0));
+  int64_t len = ext.value("byteLength", int64_t(-1));
+  if (b < 0 || size_t(b) >= doc.buffers.size() || off < 0 || len < 0 ||
+      uint64_t(off) + uint64_t(len) > doc.buffers[size_t(b)].size())
+    return Status::Error("meshopt bufferView lies outside its buffer");
+  *data = doc.buffers[size_t(b)].data() + off;
+  *size = size_t(len);
+  return Status::Ok();
+}
+
 // The bytes of every referenced bufferView, packed into one buffer, and the
-// views renumbered in |root|.
-Status pack_views(const Document& doc, Json* root_io, std::vector<uint8_t>* bin_out, Json* views_out) {
+// views renumbered in |root|. Views that arrived meshopt-compressed carry
+// their compressed bytes along; |for_file| writes only those, with the view
+// itself in a fallback buffer (|fallback_bytes| long) as the extension
+// prescribes, where the in-memory layout keeps both.
+Status pack_views(const Document& doc, Json* root_io, std::vector<uint8_t>* bin_out, Json* views_out, bool for_file,
+                  uint64_t* fallback_bytes) {
   Json& root = *root_io;
   std::vector<uint8_t>& bin = *bin_out;
   Json& views = *views_out;
@@ -430,6 +540,8 @@ Status pack_views(const Document& doc, Json* root_io, std::vector<uint8_t>* bin_
   views = Json::array();
   std::vector<int64_t> remap(nviews, -1);
   auto append = [&](const uint8_t* data, size_t size) { return append_aligned(&bin, data, size); };
+  const std::vector<ViewUse> uses = view_uses(root, nviews);
+  *fallback_bytes = 0;
   for (size_t i = 0; i < nviews; ++i) {
     if (!used.count(int64_t(i))) continue;
     const uint8_t* data;
@@ -438,7 +550,35 @@ Status pack_views(const Document& doc, Json* root_io, std::vector<uint8_t>* bin_
     if (!st.ok) return st;
     Json v = root["bufferViews"][i];
     v["buffer"] = 0;
-    v["byteOffset"] = append(data, size);
+    if (is_meshopt_view(v)) {
+      const uint8_t* packed;
+      size_t packed_size;
+      st = meshopt_source(doc, v, &packed, &packed_size);
+      if (!st.ok) return st;
+      const std::string name = v[kMeshoptDecoded].get<std::string>();
+      Json& ext = v["extensions"][name];
+      ext["buffer"] = 0;
+      ext["byteOffset"] = append(packed, packed_size);
+      if (for_file) {
+        v.erase(kMeshoptDecoded);
+        v["buffer"] = 1;
+        *fallback_bytes = (*fallback_bytes + 3) / 4 * 4;
+        v["byteOffset"] = *fallback_bytes;
+        *fallback_bytes += size;
+        remap[i] = int64_t(views.size());
+        views.push_back(v);
+        continue;
+      }
+    }
+    size_t offset, length;
+    // A meshopt view's data must stay whole: its compressed bytes decode to all of it.
+    if (!is_meshopt_view(v) && root.contains("accessors") &&
+        append_used_parts(data, size, v, uses[i], root["accessors"], &bin, &offset, &length)) {
+      v["byteOffset"] = offset;
+      v["byteLength"] = length;
+    } else {
+      v["byteOffset"] = append(data, size);
+    }
     remap[i] = int64_t(views.size());
     views.push_back(v);
   }
@@ -453,7 +593,8 @@ Status compact_buffers(Document* doc) {
   Json& root = doc->json;
   std::vector<uint8_t> bin;
   Json views;
-  Status st = pack_views(*doc, &root, &bin, &views);
+  uint64_t fallback = 0;
+  Status st = pack_views(*doc, &root, &bin, &views, false, &fallback);
   if (!st.ok) return st;
   if (views.empty()) {
     root.erase("bufferViews");
@@ -472,7 +613,8 @@ Status serialise_document(const Document& doc, bool glb, std::vector<uint8_t>* o
   Json root = doc.json;
   std::vector<uint8_t> bin;
   Json views;
-  Status st = pack_views(doc, &root, &bin, &views);
+  uint64_t fallback = 0;
+  Status st = pack_views(doc, &root, &bin, &views, true, &fallback);
   if (!st.ok) return st;
   auto append = [&](const uint8_t* data, size_t size) { return append_aligned(&bin, data, size); };
   for (const auto& kv : doc.uri_images) {
@@ -493,6 +635,18 @@ Status serialise_document(const Document& doc, bool glb, std::vector<uint8_t>* o
     Json buffer = {{"byteLength", bin.size()}};
     if (!glb) buffer["uri"] = "data:application/octet-stream;base64," + base64(bin);
     root["buffers"] = Json::array({buffer});
+  }
+  // Views written meshopt-compressed need the extension, and their
+  // fallback buffer, which holds no bytes.
+  for (const char* name : {kMeshopt, "KHR_meshopt_compression"}) {
+    bool written = false;
+    for (const Json& v : views) written = written || member(v, "extensions").contains(name);
+    if (written) {
+      root["buffers"].push_back({{"byteLength", fallback}, {"extensions", {{name, {{"fallback", true}}}}}});
+      declare_extension(&root, name, true);
+    } else {
+      drop_extension_if_unused(&root, name);
+    }
   }
   // Integral numbers as integers ("0" rather than "0.0"): the same JSON
   // numbers, fewer bytes.

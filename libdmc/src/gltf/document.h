@@ -24,7 +24,7 @@ struct Document {
   std::map<int, std::vector<uint8_t>> uri_images;  // bytes of images given by uri
   std::map<int, std::string> uri_image_mime;
   bool from_glb = false;
-  uint64_t file_bytes = 0;
+  uint64_t file_bytes = 0;  // with a .gltf's external buffers and images
   uint64_t json_bytes = 0;  // JSON chunk of a GLB (padding included), or the whole .gltf
 };
 

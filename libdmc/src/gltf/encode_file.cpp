@@ -3,9 +3,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <map>
 
 #include "accessor.h"
+#include "meshopt_input.h"
 #include "morph_file.h"
 
 namespace dmc {
@@ -294,17 +296,18 @@ std::vector<uint32_t> chunk_bounds(uint32_t T, uint32_t max_frames) {
   return b;
 }
 
-// Encodes one target attribute, in chunks of consecutive targets when it is
-// long; on success |decoded| holds what loaders get (all chunks). Each chunk
-// gets the share of the error budget that its targets have of all targets.
-Status encode_attribute(const MorphPrimitive& mp, const EncodeOptions& o, uint32_t max_frames,
+// Encodes one target attribute as streams of consecutive targets
+// [bounds[c], bounds[c + 1]); on success |decoded| holds what loaders get
+// (all chunks). With a KG target each chunk gets the share of the error
+// budget that its targets have of all targets; with max-error bounds each
+// chunk gets its targets' own.
+Status encode_attribute(const MorphPrimitive& mp, const EncodeOptions& o, const std::vector<uint32_t>& bounds,
                         std::vector<std::vector<uint8_t>>* streams, EncodeStats* stats, std::vector<float>* decoded) {
   const uint32_t T = mp.target_count(), V = mp.vertex_count;
   const std::vector<float>& base = !mp.predictor_positions.empty() ? mp.predictor_positions
                                    : mp.decoded_base.empty() ? mp.base : mp.decoded_base;
-  std::vector<uint32_t> bounds = chunk_bounds(T, max_frames);
   const bool chunked = bounds.size() > 2;
-  const double energy = chunked ? frame_energy(mp) : 0.0;
+  const double energy = chunked && o.mode == RateMode::kErrorTarget ? frame_energy(mp) : 0.0;
   streams->clear();
   decoded->clear();  // allocated after the first encode, which needs the memory more
   EncodeStats total;
@@ -318,6 +321,8 @@ Status encode_attribute(const MorphPrimitive& mp, const EncodeOptions& o, uint32
       double budget = std::pow(o.error_pct / 100, 2) * energy * share;
       co.error_pct = 100 * std::sqrt(budget / std::max(frame_energy(chunk), 1e-300));
     }
+    if (chunked && o.mode == RateMode::kMaxError && o.max_error.size() == T)
+      co.max_error.assign(o.max_error.begin() + bounds[c], o.max_error.begin() + bounds[c + 1]);
     std::vector<uint8_t> stream;
     EncodeStats s;
     Status st = encode_morph(chunk, co, &stream, &s);
@@ -336,6 +341,8 @@ Status encode_attribute(const MorphPrimitive& mp, const EncodeOptions& o, uint32
       total.seconds_search += s.seconds_search;
       total.seconds_final += s.seconds_final;
       total.exact_encodes += s.exact_encodes;
+      total.target_max_error.insert(total.target_max_error.end(), s.target_max_error.begin(),
+                                    s.target_max_error.end());
     }
     streams->push_back(std::move(stream));
   }
@@ -380,6 +387,474 @@ Json view_list(Document* doc, const std::vector<std::vector<uint8_t>>& streams) 
   return list.size() == 1 ? list[0] : list;
 }
 
+// Largest displacement of each target (T x V x 3).
+std::vector<double> target_extents(const std::vector<float>& d, uint32_t V) {
+  const size_t T = V ? d.size() / (size_t(V) * 3) : 0;
+  std::vector<double> out(T, 0.0);
+  for (size_t t = 0; t < T; ++t) {
+    const float* x = d.data() + t * size_t(V) * 3;
+    double m = 0;
+    for (size_t v = 0; v < V; ++v)
+      m = std::max(m, double(x[3 * v]) * x[3 * v] + double(x[3 * v + 1]) * x[3 * v + 1] +
+                          double(x[3 * v + 2]) * x[3 * v + 2]);
+    out[t] = std::sqrt(m);
+  }
+  return out;
+}
+
+double largest_distance(const float* a, const float* b, size_t V) {
+  double m = 0;
+  for (size_t i = 0; i < 3 * V; i += 3) {
+    double d2 = 0;
+    for (int c = 0; c < 3; ++c) d2 += (double(a[i + c]) - b[i + c]) * (double(a[i + c]) - b[i + c]);
+    m = std::max(m, d2);
+  }
+  return std::sqrt(m);
+}
+
+// Per target: the largest vertex error of its frame as loaders show it
+// (decoded base + decoded target) and of its displacement alone.
+void measure_targets(const MorphPrimitive& mp, const std::vector<float>& loader_base, const std::vector<float>& decoded,
+                     PrimitiveReport* rep) {
+  const uint32_t V = mp.vertex_count, T = mp.target_count();
+  rep->target_error.assign(T, 0.0);
+  rep->displacement_error.assign(T, 0.0);
+  for (uint32_t t = 0; t < T; ++t) {
+    const float* d = mp.targets.data() + size_t(t) * V * 3;
+    const float* got = decoded.data() + size_t(t) * V * 3;
+    double frame = 0, disp = 0;
+    for (size_t i = 0; i < size_t(V) * 3; i += 3) {
+      double f2 = 0, d2 = 0;
+      for (int c = 0; c < 3; ++c) {
+        double e = double(got[i + c]) - d[i + c];
+        double f = (double(loader_base[i + c]) + got[i + c]) - (double(mp.base[i + c]) + d[i + c]);
+        d2 += e * e;
+        f2 += f * f;
+      }
+      frame = std::max(frame, f2);
+      disp = std::max(disp, d2);
+    }
+    rep->target_error[t] = std::sqrt(frame);
+    rep->displacement_error[t] = std::sqrt(disp);
+  }
+}
+
+double diagonal(const std::vector<float>& p) {
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  for (size_t i = 0; i + 2 < p.size(); i += 3)
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], double(p[i + a]));
+      hi[a] = std::max(hi[a], double(p[i + a]));
+    }
+  double d = 0;
+  for (int a = 0; a < 3; ++a) d += hi[a] > lo[a] ? (hi[a] - lo[a]) * (hi[a] - lo[a]) : 0.0;
+  return std::sqrt(d);
+}
+
+// What the encoder guarantees for each target. Blendshapes are coded as
+// displacements, so their bound is on the displacement: a share of the
+// target's own extent, and with --max-error what the Draco base leaves of
+// D. Frame sequences are coded against the decoded base, so the bound is
+// on the frame itself.
+std::vector<double> target_bounds(MorphKind kind, const std::vector<double>& extent, const FileOptions& o,
+                                  double base_error, double diag) {
+  const double floor = 1e-6 * std::max(diag, 1e-30);
+  std::vector<double> b(extent.size(), std::numeric_limits<double>::infinity());
+  for (size_t t = 0; t < b.size(); ++t) {
+    if (kind == MorphKind::kBlendshapes && o.target_error_pct > 0) b[t] = o.target_error_pct / 100 * extent[t];
+    if (o.max_error > 0) b[t] = std::min(b[t], kind == MorphKind::kBlendshapes ? o.max_error - base_error : o.max_error);
+    b[t] = std::max(b[t], floor);
+  }
+  return b;
+}
+
+bool bounded_mode(MorphKind kind, const FileOptions& o) {
+  if (o.codec.mode == RateMode::kFixed) return false;
+  return o.max_error > 0 || (kind == MorphKind::kBlendshapes && o.target_error_pct > 0);
+}
+
+// State shared by the primitives of one document.
+struct Job {
+  Document* doc;
+  const FileOptions& o;
+  EncodeReport* report;
+  std::map<int64_t, int> uses;
+  double total_work = 0, done_work = 0;
+  bool any_dmc = false;
+  struct Compact {
+    int mesh, prim;
+    std::vector<std::string> semantics;
+  };
+  std::vector<Compact> compact_prims;
+
+  std::function<void(double)> progress_in(double share, double lo, double hi) {
+    return [this, share, lo, hi](double f) {
+      if (o.progress && total_work > 0) o.progress((done_work + share * (lo + (hi - lo) * f)) / total_work);
+    };
+  }
+};
+
+// A primitive whose bufferViews arrived meshopt-compressed keeps them: its
+// data would only lose precision by being quantised again.
+bool meshopt_compressed(const Document& doc, const Json& prim) {
+  const Json& attrs = member(prim, "attributes");
+  if (!attrs.is_object() || !attrs.contains("POSITION") || !attrs["POSITION"].is_number_integer()) return false;
+  int64_t a = attrs["POSITION"].get<int64_t>();
+  const Json& accessors = member(doc.json, "accessors");
+  if (a < 0 || size_t(a) >= accessors.size()) return false;
+  int64_t v = accessors[size_t(a)].value("bufferView", int64_t(-1));
+  const Json& views = member(doc.json, "bufferViews");
+  return v >= 0 && size_t(v) < views.size() && is_meshopt_view(views[size_t(v)]);
+}
+
+// Which primitives to compress: those with POSITION targets whose target
+// data is theirs alone, and the others' geometry (Draco) unless it arrived
+// compressed.
+Status select_primitives(Job& job, std::vector<std::pair<int, int>>* todo) {
+  return for_each_primitive(job.doc->json, [&](int m, int p, const Json& prim) {
+    bool morph = has_position_targets(prim);
+    if (morph && !exclusive(prim, job.uses, true)) {
+      job.report->notes.push_back(where(m, p) + ": left as is, its target accessors are shared");
+      return Status::Ok();
+    }
+    if (!morph && (!job.o.draco_all || has_draco(prim))) return Status::Ok();
+    if (!morph && meshopt_compressed(*job.doc, prim)) {
+      job.report->notes.push_back(where(m, p) + ": kept as is, it arrived meshopt-compressed");
+      return Status::Ok();
+    }
+    todo->emplace_back(m, p);
+    return Status::Ok();
+  });
+}
+
+// Draco position bits for a primitive coded in bounded mode: the static
+// rule of its KG target, and with --max-error a base error within D / 4
+// (a quantisation step s moves a vertex by at most s sqrt(3) / 2).
+int bounded_draco_bits(const BaseMesh& base, const FileOptions& o) {
+  int bits = static_bits(base, o.codec.mode == RateMode::kErrorTarget ? o.codec.error_pct : 0.05);
+  if (o.max_error > 0) bits = std::max(bits, bits_for_step(position_range(base), o.max_error / (2 * std::sqrt(3.0))));
+  return bits;
+}
+
+// The Draco precision that balances the base against a KG target, from a
+// plan-only encode on the raw base (whose plan the final encode reuses).
+Status balanced_draco_bits(Job& job, const MorphPrimitive& mp, const BaseMesh& base, double share,
+                           PrimitiveReport* rep, std::shared_ptr<const EncodePlan>* plan, int* bits) {
+  const FileOptions& o = job.o;
+  EncodeOptions plan_options = o.codec;
+  plan_options.plan_only = true;
+  plan_options.progress = job.progress_in(share, 0.0, 0.5);
+  std::vector<uint8_t> none;
+  EncodeStats ps;
+  const uint32_t T = mp.target_count(), V = mp.vertex_count;
+  std::vector<uint32_t> bounds = chunk_bounds(T, o.max_chunk_frames);
+  MorphPrimitive first = bounds.size() > 2 ? slice(mp, 0, bounds[1]) : MorphPrimitive();
+  if (bounds.size() > 2 && plan_options.mode == RateMode::kErrorTarget)
+    plan_options.error_pct = o.codec.error_pct * std::sqrt(double(bounds[1]) / double(T) * frame_energy(mp) /
+                                                           std::max(frame_energy(first), 1e-300));
+  Status st = encode_morph(bounds.size() > 2 ? first : mp, plan_options, &none, &ps);
+  rep->seconds_plan_pca = ps.seconds_pca;
+  rep->seconds_plan_search = ps.seconds_search;
+  if (!st.ok) return st;
+  *plan = ps.plan;
+  *bits = bits_for_step(position_range(base), base_step(ps, o.draco_step_scale));
+  // With few frames the base's own error (about V step^2 / 4) can take the
+  // whole budget: keep it within a third of it.
+  if (o.codec.mode == RateMode::kErrorTarget) {
+    double budget = std::pow(o.codec.error_pct / 100, 2) * frame_energy(mp);
+    while (*bits < 24) {
+      double step = position_range(base) / (std::exp2(*bits) - 1);
+      if (double(V) * step * step / 4 <= budget / 3) break;
+      ++*bits;
+    }
+  }
+  return Status::Ok();
+}
+
+// POSITION targets under per-target bounds: one stream (PCA across the
+// targets, chunked when long) or one stream per target; in kAuto, for
+// blendshapes, both, keeping the smaller.
+Status encode_bounded(const MorphPrimitive& mp, const EncodeOptions& codec, const FileOptions& o, MorphKind kind,
+                      std::vector<std::vector<uint8_t>>* streams, EncodeStats* stats, std::vector<float>* decoded,
+                      std::string* representation) {
+  const uint32_t T = mp.target_count();
+  std::vector<uint32_t> each(T + 1);
+  for (uint32_t t = 0; t <= T; ++t) each[t] = t;
+  const bool try_pca = o.representation != Representation::kPerTarget;
+  const bool try_each = o.representation == Representation::kPerTarget ||
+                        (o.representation == Representation::kAuto && kind == MorphKind::kBlendshapes && T > 1 &&
+                         T <= 256);
+  if (try_pca) {
+    Status st = encode_attribute(mp, codec, chunk_bounds(T, o.max_chunk_frames), streams, stats, decoded);
+    if (!st.ok) return st;
+    *representation = "pca";
+  }
+  if (!try_each) return Status::Ok();
+  std::vector<std::vector<uint8_t>> s2;
+  EncodeStats st2;
+  std::vector<float> d2;
+  Status st = encode_attribute(mp, codec, each, &s2, &st2, &d2);
+  if (!st.ok) return st;
+  if (!try_pca || st2.stream_bytes < stats->stream_bytes) {
+    *streams = std::move(s2);
+    *stats = st2;
+    *decoded = std::move(d2);
+    *representation = "per-target";
+  }
+  return Status::Ok();
+}
+
+// The extension's POSITION streams: the first, and the rest as chunks.
+void set_position_views(Document* doc, Json& ext, const std::vector<std::vector<uint8_t>>& streams) {
+  Json views = view_list(doc, streams);
+  if (views.is_array()) {
+    ext["bufferView"] = views[0];
+    views.erase(0);
+    ext["chunks"] = views;
+  } else {
+    ext["bufferView"] = views;
+  }
+}
+
+// Rewrites |prim|'s target accessors of |sem| to describe |data| (float32,
+// T x V x 3), with the data itself only when |keep_data|.
+void place_targets(Document* doc, Json& prim, const char* sem, const std::vector<float>& data, uint32_t V,
+                   bool keep_data) {
+  Json& targets = prim["targets"];
+  Json& accessors = doc->json["accessors"];
+  for (size_t k = 0; k < targets.size(); ++k) {
+    if (!targets[k].contains(sem)) continue;
+    Json& acc = accessors[targets[k][sem].get<size_t>()];
+    const float* t = data.data() + k * size_t(V) * 3;
+    acc.erase("bufferView");
+    acc.erase("byteOffset");
+    acc.erase("sparse");
+    acc.erase("normalized");
+    acc["componentType"] = 5126;
+    acc["count"] = V;
+    if (std::string(sem) == "POSITION" || acc.contains("min")) set_bounds(acc, t, V);
+    if (keep_data) acc["bufferView"] = add_buffer_view(doc, float_bytes(t, size_t(V) * 3));
+  }
+}
+
+// NORMAL and TANGENT targets: compressed as streams of their own, kept, or
+// left to loaders to recompute.
+Status encode_extra_targets(Job& job, Json& prim, Json& ext, int m, int p, const MorphPrimitive& mp,
+                            const std::vector<float>& loader_positions, const BaseMesh& loader_base,
+                            TargetSet* sets, PrimitiveReport* rep) {
+  const FileOptions& o = job.o;
+  const uint32_t Vd = mp.vertex_count;
+  EncodeReport* report = job.report;
+  for (int i = 1; i < 3; ++i) {
+    if (!sets[i].present) continue;
+    const char* sem = kTargetSemantics[i];
+    if (o.target_normals == TargetNormals::kKeep) {
+      place_targets(job.doc, prim, sem, sets[i].values, Vd, true);
+      report->notes.push_back(where(m, p) + ": target " + sem + " kept uncompressed");
+    } else if (o.target_normals == TargetNormals::kRecompute) {
+      for (Json& t : prim["targets"]) t.erase(sem);
+      ext["recomputeNormals"] = true;
+      report->notes.push_back(where(m, p) + ": target " + sem + " dropped; loaders recompute it from the positions");
+    } else {
+      MorphPrimitive nm;
+      nm.vertex_count = Vd;
+      nm.indices = mp.indices;
+      nm.targets = sets[i].values;
+      nm.predictor_positions = loader_positions;
+      // Frame 0 of this attribute is the base's own normals (or tangents),
+      // as decoded: the error is measured on normals, not positions.
+      nm.base = base_attribute(loader_base, sem, Vd);
+      EncodeOptions no = o.codec;
+      no.mode = o.codec.mode == RateMode::kFixed ? RateMode::kFixed : RateMode::kErrorTarget;
+      no.error_pct = o.normal_error_pct;
+      std::vector<std::vector<uint8_t>> ns;
+      std::vector<float> nd;
+      EncodeStats nstats;
+      Status st = encode_attribute(nm, no, chunk_bounds(nm.target_count(), o.max_chunk_frames), &ns, &nstats, &nd);
+      if (!st.ok) return Status::Error(where(m, p) + ": target " + sem + ": " + st.message);
+      ext["attributes"][sem] = view_list(job.doc, ns);
+      place_targets(job.doc, prim, sem, nd, Vd, o.fallback);
+      rep->extra.emplace_back(sem, nstats);
+      report->notes.push_back(where(m, p) + ": target " + sem + " compressed (" + std::to_string(nstats.stream_bytes) +
+                              " bytes)");
+    }
+  }
+  return Status::Ok();
+}
+
+// Gives |prim| accessors of its own where it shares attribute or index
+// accessors with another primitive (two eyes with one WEIGHTS_0): Draco
+// rewrites the accessors of what it compresses, so each primitive needs its
+// own; the data stays shared until nothing references it.
+void own_accessors(Document* doc, Json& prim, std::map<int64_t, int>& uses) {
+  Json& accessors = doc->json["accessors"];
+  auto own = [&](Json& ref) {
+    if (!ref.is_number_integer()) return;
+    int64_t a = ref.get<int64_t>();
+    if (uses[a] <= 1 || a < 0 || size_t(a) >= accessors.size()) return;
+    --uses[a];
+    accessors.push_back(accessors[size_t(a)]);
+    ref = accessors.size() - 1;
+    uses[int64_t(accessors.size() - 1)] = 1;
+  };
+  if (prim.contains("attributes") && prim["attributes"].is_object())
+    for (auto it = prim["attributes"].begin(); it != prim["attributes"].end(); ++it) own(*it);
+  if (prim.contains("indices")) own(prim["indices"]);
+}
+
+Status encode_primitive(Job& job, int m, int p) {
+  Document* doc = job.doc;
+  const FileOptions& o = job.o;
+  EncodeReport* report = job.report;
+  Json& prim = doc->json["meshes"][size_t(m)]["primitives"][size_t(p)];
+  if (o.base == BaseMode::kDraco && !has_draco(prim) && triangle_mode(prim)) own_accessors(doc, prim, job.uses);
+  const bool morph = has_position_targets(prim);
+  const bool draco =
+      o.base == BaseMode::kDraco && !has_draco(prim) && triangle_mode(prim) && exclusive(prim, job.uses, false);
+  if (!morph && !draco) return Status::Ok();
+  if (o.base == BaseMode::kDraco && !has_draco(prim) && !draco && morph)
+    report->notes.push_back(where(m, p) + ": base kept as is (" +
+                            (triangle_mode(prim) ? "its accessors are shared" : "not a triangle mode") + ")");
+  BaseMesh base;
+  Status st = read_base_mesh(*doc, prim, &base);
+  if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
+  const uint32_t V = base.vertex_count;
+  TargetSet sets[3];
+  if (morph) {
+    for (int i = 0; i < 3; ++i) {
+      st = read_target_attribute(*doc, prim, kTargetSemantics[i], V, &sets[i].values, &sets[i].present);
+      if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
+    }
+    st = release_target_data(doc, prim, sets);
+    if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
+  }
+
+  PrimitiveReport rep;
+  const auto started = std::chrono::steady_clock::now();
+  auto since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
+  rep.mesh = m;
+  rep.primitive = p;
+  rep.kind = morph_kind(*doc, m);
+  for (const Json& n : member(member(doc->json["meshes"][size_t(m)], "extras"), "targetNames"))
+    rep.target_names.push_back(n.is_string() ? n.get<std::string>() : std::string());
+  const bool bounded = morph && bounded_mode(rep.kind, o);
+  const double share = double(V) * double(member(prim, "targets").size() + 1);
+  MorphPrimitive mp;
+  mp.vertex_count = V;
+  mp.indices = base.triangles;
+  mp.base = base.positions();
+  mp.targets = std::move(sets[0].values);  // the largest array: one copy only
+  if (morph && V == 0) return Status::Error(where(m, p) + ": primitive has no vertices");
+
+  BaseMesh decoded_base_mesh;
+  std::shared_ptr<const EncodePlan> plan;
+  if (draco) {
+    DracoSettings ds = o.draco;
+    if (ds.position_bits <= 0) {
+      if (morph && !bounded) st = balanced_draco_bits(job, mp, base, share, &rep, &plan, &ds.position_bits);
+      else if (morph) ds.position_bits = bounded_draco_bits(base, o);
+      else ds.position_bits = static_bits(base, o.codec.mode == RateMode::kErrorTarget ? o.codec.error_pct : 0.05);
+      if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
+    }
+    DracoResult dr;
+    const auto draco_started = std::chrono::steady_clock::now();
+    st = encode_draco(base, ds, &dr);
+    rep.seconds_draco = since(draco_started);
+    if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
+    rep.draco_bytes = dr.bytes.size();
+    rep.draco_position_bits = ds.position_bits;
+    if (morph) {
+      mp.vertex_count = dr.decoded.vertex_count;
+      mp.indices = dr.decoded.triangles;
+      mp.base = reorder(mp.base, V, dr.source);
+      mp.targets = reorder(mp.targets, V, dr.source);
+      mp.decoded_base = dr.decoded.positions();
+      for (int i = 1; i < 3; ++i)
+        if (sets[i].present) sets[i].values = reorder(sets[i].values, V, dr.source);
+    }
+    write_draco(doc, prim, dr);
+    decoded_base_mesh = std::move(dr.decoded);
+  }
+  if (!morph) {
+    rep.seconds_total = since(started);
+    report->primitives.push_back(rep);
+    return Status::Ok();
+  }
+
+  const uint32_t Vd = mp.vertex_count;
+  // What loaders see as the base, and what the decoder predicts from.
+  const std::vector<float> loader_positions = mp.decoded_base.empty() ? mp.base : mp.decoded_base;
+  rep.base_max_error = largest_distance(loader_positions.data(), mp.base.data(), Vd);
+  rep.target_extent = target_extents(mp.targets, Vd);
+  Json ext = Json::object();
+  std::vector<std::vector<uint8_t>> streams;
+  std::vector<float> decoded;
+  EncodeOptions final_options = o.codec;
+  final_options.progress = job.progress_in(share, plan ? 0.5 : 0.0, 1.0);
+  if (bounded) {
+    rep.target_bound = target_bounds(rep.kind, rep.target_extent, o, rep.base_max_error, diagonal(mp.base));
+    final_options.mode = RateMode::kMaxError;
+    final_options.max_error = rep.target_bound;
+    if (rep.kind == MorphKind::kBlendshapes) {
+      // Displacements, not frames: a target is zero where it does not move,
+      // whatever the base's quantisation did there.
+      mp.predictor_positions = loader_positions;
+      mp.decoded_base.clear();
+    }
+    st = encode_bounded(mp, final_options, o, rep.kind, &streams, &rep.stats, &decoded, &rep.representation);
+  } else {
+    final_options.reuse_plan = plan;
+    rep.representation = "pca";
+    st = encode_attribute(mp, final_options, chunk_bounds(mp.target_count(), o.max_chunk_frames), &streams,
+                          &rep.stats, &decoded);
+  }
+  if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
+  measure_targets(mp, loader_positions, decoded, &rep);
+  set_position_views(doc, ext, streams);
+  place_targets(doc, prim, "POSITION", decoded, Vd, o.fallback);
+
+  st = encode_extra_targets(job, prim, ext, m, p, mp, loader_positions, draco ? decoded_base_mesh : base, sets, &rep);
+  if (!st.ok) return st;
+  prim["extensions"][kExtension] = ext;
+  job.done_work += share;
+  if (o.compact_accessors && !o.fallback) {
+    std::vector<std::string> sems = {"POSITION"};
+    if (ext.contains("attributes"))
+      for (auto it = ext["attributes"].begin(); it != ext["attributes"].end(); ++it) sems.push_back(it.key());
+    job.compact_prims.push_back({m, p, sems});
+  }
+  rep.seconds_total = since(started);
+  report->primitives.push_back(rep);
+  job.any_dmc = true;
+  return Status::Ok();
+}
+
+// Shared target accessors, when no extension the file uses could refer to
+// the accessors being renumbered; sparse weight tracks; extension lists.
+void finish_document(Job& job) {
+  Document* doc = job.doc;
+  bool safe = true;
+  for (const Json& e : member(doc->json, "extensionsUsed"))
+    if (!e.is_string() || !known_safe_extension(e.get<std::string>())) safe = false;
+  if (!job.compact_prims.empty() && !safe)
+    job.report->notes.push_back("per-target accessors kept: the file uses extensions dmc does not know");
+  if (safe && !job.compact_prims.empty()) {
+    for (const auto& c : job.compact_prims)
+      share_target_accessors(doc->json, doc->json["meshes"][size_t(c.mesh)]["primitives"][size_t(c.prim)], c.semantics);
+    drop_unreferenced_accessors(doc->json);
+  }
+  if (job.o.sparse_animations) job.report->animation_bytes_saved = sparsify_weight_tracks(doc);
+  if (job.any_dmc) declare_extension(&doc->json, kExtension, !job.o.fallback);
+  bool any_draco = false;
+  for_each_primitive(doc->json, [&](int, int, const Json& prim) {
+    any_draco = any_draco || has_draco(prim);
+    return Status::Ok();
+  });
+  if (any_draco) declare_extension(&doc->json, kDraco, true);
+}
+
 }  // namespace
 
 Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report) {
@@ -393,246 +868,29 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
       break;
     }
   for (const Json& e : member(doc->json, "extensionsRequired"))
-    if (e.is_string() && e != kDraco && e != kExtension && e != "KHR_mesh_quantization")
+    if (e.is_string() && e != kDraco && e != kExtension && e != "KHR_mesh_quantization" && e != kMeshopt)
       report->notes.push_back("file requires " + e.get<std::string>() + ", which dmc passes through untouched");
+  if (!(o.max_error >= 0) || !std::isfinite(o.max_error)) return Status::Error("max error must be a positive number");
+  if (!(o.target_error_pct >= 0) || !std::isfinite(o.target_error_pct))
+    return Status::Error("target error must be a positive percentage");
 
-  std::map<int64_t, int> uses = accessor_uses(doc->json);
+  Job job{doc, o, report, accessor_uses(doc->json)};
   std::vector<std::pair<int, int>> todo;
-  Status st = for_each_primitive(doc->json, [&](int m, int p, const Json& prim) {
-    bool morph = has_position_targets(prim);
-    if (morph && !exclusive(prim, uses, true)) {
-      report->notes.push_back(where(m, p) + ": left as is, its target accessors are shared");
-      return Status::Ok();
-    }
-    if (morph || o.draco_all) todo.emplace_back(m, p);
-    return Status::Ok();
-  });
+  Status st = select_primitives(job, &todo);
   if (!st.ok) return st;
-
   // Progress: each primitive's share is its vertex-frames; within it the
   // plan (Draco path) and the final encode take halves.
-  double total_work = 0, done_work = 0;
   for (auto [m, p] : todo) {
     const Json& prim = doc->json["meshes"][size_t(m)]["primitives"][size_t(p)];
     AccessorInfo info;
     if (accessor_info(*doc, member(prim, "attributes").value("POSITION", -1), &info).ok)
-      total_work += double(info.count) * double(member(prim, "targets").size() + 1);
+      job.total_work += double(info.count) * double(member(prim, "targets").size() + 1);
   }
-  auto progress_in = [&](double share, double lo, double hi) {
-    return [&o, &done_work, &total_work, share, lo, hi](double f) {
-      if (o.progress && total_work > 0) o.progress((done_work + share * (lo + (hi - lo) * f)) / total_work);
-    };
-  };
-  bool any_dmc = false;
-  struct Compact {
-    int mesh, prim;
-    std::vector<std::string> semantics;
-  };
-  std::vector<Compact> compact_prims;
   for (auto [m, p] : todo) {
-    Json& prim = doc->json["meshes"][size_t(m)]["primitives"][size_t(p)];
-    const bool morph = has_position_targets(prim);
-    const bool draco = o.base == BaseMode::kDraco && !has_draco(prim) && triangle_mode(prim) &&
-                       exclusive(prim, uses, false);
-    if (!morph && !draco) continue;
-    if (o.base == BaseMode::kDraco && !has_draco(prim) && !draco && morph)
-      report->notes.push_back(where(m, p) + ": base kept as is (" +
-                              (triangle_mode(prim) ? "its accessors are shared" : "not a triangle mode") + ")");
-    BaseMesh base;
-    st = read_base_mesh(*doc, prim, &base);
-    if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
-    const uint32_t V = base.vertex_count;
-    TargetSet sets[3];
-    if (morph)
-      for (int i = 0; i < 3; ++i) {
-        st = read_target_attribute(*doc, prim, kTargetSemantics[i], V, &sets[i].values, &sets[i].present);
-        if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
-      }
-
-    if (morph) {
-      st = release_target_data(doc, prim, sets);
-      if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
-    }
-
-    PrimitiveReport rep;
-    const auto started = std::chrono::steady_clock::now();
-    auto since = [](std::chrono::steady_clock::time_point t) {
-      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-    };
-    rep.mesh = m;
-    rep.primitive = p;
-    const double share = double(V) * double(member(prim, "targets").size() + 1);
-    MorphPrimitive mp;
-    mp.vertex_count = V;
-    mp.indices = base.triangles;
-    mp.base = base.positions();
-    mp.targets = std::move(sets[0].values);  // the largest array: one copy only
-    if (morph && V == 0) return Status::Error(where(m, p) + ": primitive has no vertices");
-
-    BaseMesh decoded_base_mesh;
-    std::shared_ptr<const EncodePlan> plan;
-    if (draco) {
-      DracoSettings ds = o.draco;
-      if (ds.position_bits <= 0) {
-        if (morph) {
-          EncodeOptions plan_options = o.codec;
-          plan_options.plan_only = true;
-          plan_options.progress = progress_in(share, 0.0, 0.5);
-          std::vector<uint8_t> none;
-          EncodeStats ps;
-          uint32_t T = mp.target_count();
-          std::vector<uint32_t> bounds = chunk_bounds(T, o.max_chunk_frames);
-          MorphPrimitive first = bounds.size() > 2 ? slice(mp, 0, bounds[1]) : MorphPrimitive();
-          if (bounds.size() > 2 && plan_options.mode == RateMode::kErrorTarget)
-            plan_options.error_pct = o.codec.error_pct * std::sqrt(double(bounds[1]) / double(T) * frame_energy(mp) /
-                                                                   std::max(frame_energy(first), 1e-300));
-          st = encode_morph(bounds.size() > 2 ? first : mp, plan_options, &none, &ps);
-          rep.seconds_plan_pca = ps.seconds_pca;
-          rep.seconds_plan_search = ps.seconds_search;
-          if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
-          plan = ps.plan;
-          ds.position_bits = bits_for_step(position_range(base), base_step(ps, o.draco_step_scale));
-          // With few frames the base's own error (about V step^2 / 4) can
-          // take the whole budget: keep it within a third of it.
-          if (o.codec.mode == RateMode::kErrorTarget) {
-            double budget = std::pow(o.codec.error_pct / 100, 2) * frame_energy(mp);
-            while (ds.position_bits < 24) {
-              double step = position_range(base) / (std::exp2(ds.position_bits) - 1);
-              if (double(V) * step * step / 4 <= budget / 3) break;
-              ++ds.position_bits;
-            }
-          }
-        } else {
-          ds.position_bits = static_bits(base, o.codec.error_pct);
-        }
-      }
-      DracoResult dr;
-      const auto draco_started = std::chrono::steady_clock::now();
-      st = encode_draco(base, ds, &dr);
-      rep.seconds_draco = since(draco_started);
-      if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
-      rep.draco_bytes = dr.bytes.size();
-      rep.draco_position_bits = ds.position_bits;
-      if (morph) {
-        mp.vertex_count = dr.decoded.vertex_count;
-        mp.indices = dr.decoded.triangles;
-        mp.base = reorder(mp.base, V, dr.source);
-        mp.targets = reorder(mp.targets, V, dr.source);
-        mp.decoded_base = dr.decoded.positions();
-        for (int i = 1; i < 3; ++i)
-          if (sets[i].present) sets[i].values = reorder(sets[i].values, V, dr.source);
-      }
-      write_draco(doc, prim, dr);
-      decoded_base_mesh = std::move(dr.decoded);
-    }
-    if (!morph) {
-      rep.seconds_total = since(started);
-      report->primitives.push_back(rep);
-      continue;
-    }
-
-    const uint32_t Vd = mp.vertex_count;
-    Json ext = Json::object();
-    Json& targets = prim["targets"];
-    Json& accessors = doc->json["accessors"];
-    auto place_targets = [&](const char* sem, const std::vector<float>& data, bool keep_data) {
-      for (size_t k = 0; k < targets.size(); ++k) {
-        if (!targets[k].contains(sem)) continue;
-        Json& acc = accessors[targets[k][sem].get<size_t>()];
-        const float* t = data.data() + k * size_t(Vd) * 3;
-        acc.erase("bufferView");
-        acc.erase("byteOffset");
-        acc.erase("sparse");
-        acc.erase("normalized");
-        acc["componentType"] = 5126;
-        acc["count"] = Vd;
-        if (std::string(sem) == "POSITION" || acc.contains("min")) set_bounds(acc, t, Vd);
-        if (keep_data) acc["bufferView"] = add_buffer_view(doc, float_bytes(t, size_t(Vd) * 3));
-      }
-    };
-
-    std::vector<std::vector<uint8_t>> streams;
-    std::vector<float> decoded;
-    EncodeOptions final_options = o.codec;
-    final_options.reuse_plan = plan;
-    final_options.progress = progress_in(share, plan ? 0.5 : 0.0, 1.0);
-    st = encode_attribute(mp, final_options, o.max_chunk_frames, &streams, &rep.stats, &decoded);
-    if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
-    Json views = view_list(doc, streams);
-    if (views.is_array()) {
-      ext["bufferView"] = views[0];
-      views.erase(0);
-      ext["chunks"] = views;
-    } else {
-      ext["bufferView"] = views;
-    }
-    place_targets("POSITION", decoded, o.fallback);
-
-    for (int i = 1; i < 3; ++i) {
-      if (!sets[i].present) continue;
-      const char* sem = kTargetSemantics[i];
-      if (o.target_normals == TargetNormals::kKeep) {
-        place_targets(sem, sets[i].values, true);
-        report->notes.push_back(where(m, p) + ": target " + sem + " kept uncompressed");
-      } else if (o.target_normals == TargetNormals::kRecompute) {
-        for (Json& t : targets) t.erase(sem);
-        ext["recomputeNormals"] = true;
-        report->notes.push_back(where(m, p) + ": target " + sem + " dropped; loaders recompute it from the positions");
-      } else {
-        MorphPrimitive nm;
-        nm.vertex_count = Vd;
-        nm.indices = mp.indices;
-        nm.targets = sets[i].values;
-        nm.predictor_positions = mp.decoded_base.empty() ? mp.base : mp.decoded_base;
-        // Frame 0 of this attribute is the base's own normals (or tangents),
-        // as decoded: the error is measured on normals, not positions.
-        nm.base = base_attribute(draco ? decoded_base_mesh : base, sem, Vd);
-        EncodeOptions no = o.codec;
-        if (no.mode == RateMode::kErrorTarget) no.error_pct = o.normal_error_pct;
-        std::vector<std::vector<uint8_t>> ns;
-        std::vector<float> nd;
-        EncodeStats nstats;
-        st = encode_attribute(nm, no, o.max_chunk_frames, &ns, &nstats, &nd);
-        if (!st.ok) return Status::Error(where(m, p) + ": target " + sem + ": " + st.message);
-        ext["attributes"][sem] = view_list(doc, ns);
-        place_targets(sem, nd, o.fallback);
-        rep.extra.emplace_back(sem, nstats);
-        report->notes.push_back(where(m, p) + ": target " + sem + " compressed (" +
-                                std::to_string(nstats.stream_bytes) + " bytes)");
-      }
-    }
-    prim["extensions"][kExtension] = ext;
-    done_work += share;
-    if (o.compact_accessors && !o.fallback) {
-      std::vector<std::string> sems = {"POSITION"};
-      if (ext.contains("attributes"))
-        for (auto it = ext["attributes"].begin(); it != ext["attributes"].end(); ++it) sems.push_back(it.key());
-      compact_prims.push_back({m, p, sems});
-    }
-    rep.seconds_total = since(started);
-    report->primitives.push_back(rep);
-    any_dmc = true;
+    st = encode_primitive(job, m, p);
+    if (!st.ok) return st;
   }
-  // Shared target accessors, when no extension the file uses could refer to
-  // the accessors being renumbered.
-  bool safe = true;
-  for (const Json& e : member(doc->json, "extensionsUsed"))
-    if (!e.is_string() || !known_safe_extension(e.get<std::string>())) safe = false;
-  if (!compact_prims.empty() && !safe)
-    report->notes.push_back("per-target accessors kept: the file uses extensions dmc does not know");
-  if (safe && !compact_prims.empty()) {
-    for (const auto& c : compact_prims)
-      share_target_accessors(doc->json, doc->json["meshes"][size_t(c.mesh)]["primitives"][size_t(c.prim)], c.semantics);
-    drop_unreferenced_accessors(doc->json);
-  }
-  if (o.sparse_animations) report->animation_bytes_saved = sparsify_weight_tracks(doc);
-  if (any_dmc) declare_extension(&doc->json, kExtension, !o.fallback);
-  bool any_draco = false;
-  for_each_primitive(doc->json, [&](int, int, const Json& prim) {
-    any_draco = any_draco || has_draco(prim);
-    return Status::Ok();
-  });
-  if (any_draco) declare_extension(&doc->json, kDraco, true);
+  finish_document(job);
   return Status::Ok();
 }
 

@@ -60,6 +60,8 @@ Status decode_view(const Json& ext, const std::vector<uint8_t>& bin, std::vector
 
 }  // namespace
 
+bool is_meshopt_view(const Json& view) { return view.is_object() && view.contains(kMeshoptDecoded); }
+
 Status expand_meshopt(std::vector<uint8_t>* file) {
   std::vector<uint8_t>& f = *file;
   if (f.size() < 20 || std::memcmp(f.data(), "glTF", 4) != 0) return Status::Ok();
@@ -87,8 +89,7 @@ Status expand_meshopt(std::vector<uint8_t>* file) {
     v["byteOffset"] = bin.size();
     v["byteLength"] = data.size();
     bin.insert(bin.end(), data.begin(), data.end());
-    v["extensions"].erase(name);
-    if (v["extensions"].empty()) v.erase("extensions");
+    v[kMeshoptDecoded] = name;
   }
   // Fallback buffers hold no data; drop them and renumber the others.
   Json& buffers = j["buffers"];

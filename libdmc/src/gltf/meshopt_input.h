@@ -12,9 +12,18 @@
 namespace dmc {
 namespace gltf {
 
+constexpr const char* kMeshopt = "EXT_meshopt_compression";
+// The key that marks a bufferView expand_meshopt decoded: its value names
+// the extension, whose object the view keeps, pointing at the compressed
+// bytes. Saving writes those back (and not the decoded ones) for every such
+// view still referenced, so that what dmc does not recompress stays
+// compressed.
+constexpr const char* kMeshoptDecoded = "dmc:meshoptDecoded";
+bool is_meshopt_view(const Json& view);
+
 // If the GLB |file| uses meshopt compression, rewrites it (JSON and BIN) so
-// that every compressed bufferView holds its decoded bytes and the fallback
-// buffers are gone. Leaves other files untouched.
+// that every compressed bufferView holds its decoded bytes (and is marked
+// as above) and the fallback buffers are gone. Leaves other files untouched.
 Status expand_meshopt(std::vector<uint8_t>* file);
 
 }  // namespace gltf
