@@ -531,10 +531,10 @@ window.viewer = {
     return out;
   },
   get bounds() { return state.decoded ? state.decoded.bounds : null; },
-  // Every mesh's morph influences, in scene order.
+  // The morph influences of every mesh, in scene order.
   influences() {
     const out = [];
-    state.decoded.gltf.scene.traverse((o) => { if (o.morphTargetInfluences) out.push(...o.morphTargetInfluences); });
+    state.decoded.gltf.scene.traverse((o) => { if (o.morphTargetInfluences) out.push([...o.morphTargetInfluences]); });
     return out;
   },
   // Renders and reads the canvas back: the share of pixels that differ from

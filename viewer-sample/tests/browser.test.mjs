@@ -100,6 +100,21 @@ function mostDisplacedFrame(c) {
   return best;
 }
 
+// The first frame at which the clip gives one mesh two or more nonzero
+// influences (1 when there is none, so that the test reports it).
+function mixedFrame(page) {
+  return page.evaluate(() => {
+    const { decoded, frameTimes } = window.viewer.state;
+    for (let f = 1; f < frameTimes.length; ++f) {
+      decoded.mixer.setTime(frameTimes[f]);
+      let most = 0;
+      decoded.gltf.scene.traverse((o) => { if (o.morphTargetInfluences) most = Math.max(most, o.morphTargetInfluences.filter((x) => x > 1e-3).length); });
+      if (most >= 2) return f;
+    }
+    return 1;
+  });
+}
+
 // The KG error of the compressed file by `dmc compare`, or why it has none.
 function nativeKG(c) {
   try {
@@ -120,6 +135,7 @@ async function openViewer(c, { workers = 1, original = true, simd = true } = {})
   const q = new URLSearchParams({ url: relative(ROOT, c.compressed), frame: '0', workers: String(workers), tangents: '1', checkBounds: '1' });
   if (original) q.set('original', servedOriginal(c));
   if (!simd) q.set('simd', '0');
+  if (c.clip !== undefined) q.set('clip', String(c.clip));
   await page.goto(server.url + 'index.html?' + q.toString());
   await page.waitForFunction(() => window.viewer && window.viewer.ready, null, { timeout: 60000 });
   const summary = await page.evaluate(() => window.viewer.ready);
@@ -193,7 +209,7 @@ for (const c of browserCases) {
 
       // Rendering: frame 0, a later frame.
       const frames = await page.evaluate(() => window.viewer.frameCount);
-      const k = frames === s.targets + 1 ? mostDisplacedFrame(c) : Math.max(1, Math.floor(frames / 3));
+      const k = c.mixes ? await mixedFrame(page) : frames === s.targets + 1 ? mostDisplacedFrame(c) : Math.max(1, Math.floor(frames / 3));
       await page.evaluate(() => window.viewer.setMode('decoded'));
       await page.evaluate(() => window.viewer.focusMorphs());
       await page.evaluate(() => window.viewer.setFrame(0));
@@ -205,13 +221,16 @@ for (const c of browserCases) {
       const ik = await page.evaluate(() => window.viewer.influences());
       await page.screenshot({ path: join(SCREENS, `${c.name}-frame${k}.png`) });
       const diff = thumbDiff(s0.thumb, sk.thumb);
-      const moved = i0.reduce((a, x, i) => Math.max(a, Math.abs(x - ik[i])), 0);
+      const moved = i0.flat().reduce((a, x, i) => Math.max(a, Math.abs(x - ik.flat()[i])), 0);
+      const mixed = Math.max(...ik.map((w) => w.filter((x) => x > 1e-3).length));
       console.log(`# ${c.name}: ${s0.width}x${s0.height}, foreground ${(100 * s0.foreground).toFixed(1)} % at frame 0, ` +
-        `${(100 * sk.foreground).toFixed(1)} % at frame ${k}; ${diff} of 4096 thumbnail cells differ; influences change by up to ${moved.toFixed(3)}`);
+        `${(100 * sk.foreground).toFixed(1)} % at frame ${k}; ${diff} of 4096 thumbnail cells differ; influences change by up to ${moved.toFixed(3)}, ` +
+        `${mixed} nonzero on one mesh`);
       assert.ok(s0.foreground > 0.005, 'blank canvas at frame 0');
       assert.ok(sk.foreground > 0.005, 'blank canvas at frame ' + k);
       // The camera is on the morph meshes, so even a viseme on a full avatar shows.
       assert.ok(diff >= 8, `frame ${k} looks like frame 0 (${diff} cells differ, influences by ${moved})`);
+      if (c.mixes) assert.ok(mixed >= 2, `the clip mixes targets, but ${mixed} influence(s) are nonzero at frame ${k}`);
       await page.evaluate(() => window.viewer.setMode('error'));
       await page.screenshot({ path: join(SCREENS, c.name + '-error-map.png') });
     } finally {

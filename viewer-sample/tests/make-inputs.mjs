@@ -103,8 +103,8 @@ export const REALWORLD = [
   ['flamingo', 'flamingo.glb'],
   ['parrot', 'parrot.glb'],
   ['realworld-horse', 'horse.glb'],
-  ['MorphStressTest', 'MorphStressTest/MorphStressTest.gltf'],
-  ['AnimatedMorphCube', 'AnimatedMorphCube/AnimatedMorphCube.gltf'],
+  ['MorphStressTest', 'MorphStressTest/MorphStressTest.gltf', { mixes: true, clip: 1 }],  // TheWave
+  ['AnimatedMorphCube', 'AnimatedMorphCube/AnimatedMorphCube.gltf', { mixes: true }],
 ];
 
 function stamp(parts) {
@@ -158,9 +158,9 @@ export function makeInputs({ quick = false, log = console.log } = {}) {
   encode('wave-sheet', join(samples, 'wave-sheet.glb'), [], { browser: true });
   encode('bending-tube', join(samples, 'bending-tube.glb'), [], { browser: true });
   encode('blob-moon', join(samples, 'blob-moon.glb'), [], { browser: true });
-  encode('skinned-face', join(samples, 'skinned-face.glb'), [], { browser: true, skinned: true });
+  encode('skinned-face', join(samples, 'skinned-face.glb'), [], { browser: true, skinned: true, mixes: true });
   encode('skinned-face-raw', join(samples, 'skinned-face.glb'), ['--base', 'raw'], { skinned: true });
-  encode('skinned-face-reuse', join(samples, 'skinned-face.glb'), [], { derive: withReuse, browser: true, reuse: true, skinned: true });
+  encode('skinned-face-reuse', join(samples, 'skinned-face.glb'), [], { derive: withReuse, browser: true, reuse: true, skinned: true, mixes: true });
   encode('bending-tube-raw', join(samples, 'bending-tube.glb'), ['--base', 'raw']);
   encode('blob-moon-fallback', join(samples, 'blob-moon.glb'), ['--fallback', '--base', 'raw']);
   encode('wave-sheet-fallback', join(samples, 'wave-sheet.glb'), ['--fallback']);
