@@ -342,11 +342,17 @@ TEST(WholeFile, GltfpackOutputShrinksAndStaysCompressed) {
       ASSERT_TRUE(st.ok) << st.message;
       const uint64_t before = fs::file_size(dir.file("gp.glb")), after = fs::file_size(dir.file("out.glb"));
       EXPECT_LT(after, before) << in << " gltfpack " << args;
-      gltf::Document out;
+      gltf::Document out, packed;
       ASSERT_TRUE(gltf::load_document(dir.file("out.glb"), &out).ok);
-      bool meshopt_views = false;
-      for (const Json& v : out.json["bufferViews"]) meshopt_views = meshopt_views || gltf::is_meshopt_view(v);
-      EXPECT_TRUE(meshopt_views) << in << " gltfpack " << args;
+      ASSERT_TRUE(gltf::load_document(dir.file("gp.glb"), &packed).ok);
+      auto meshopt_views = [](const gltf::Document& d) {
+        for (const Json& v : d.json["bufferViews"])
+          if (gltf::is_meshopt_view(v)) return true;
+        return false;
+      };
+      // gltfpack compresses with -cc (its default only quantises).
+      EXPECT_EQ(meshopt_views(out), meshopt_views(packed)) << in << " gltfpack " << args;
+      EXPECT_EQ(meshopt_views(packed), std::string(args).find("-cc") != std::string::npos);
       gltf::Document orig;
       ASSERT_TRUE(gltf::load_document(in, &orig).ok);
       gltf::Comparison c;

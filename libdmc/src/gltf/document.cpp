@@ -472,18 +472,19 @@ bool accessor_range(const Json& a, const Json& view, size_t view_size, size_t* b
   return true;
 }
 
-// Appends the parts of a view its accessors use (4-byte aligned, so each
-// accessor keeps its alignment) and moves their byteOffsets; false if the
-// view is better copied whole.
-bool append_used_parts(const uint8_t* data, size_t size, const Json& view, const ViewUse& use, Json& accessors,
-                       std::vector<uint8_t>* bin, size_t* view_offset, size_t* view_length) {
-  if (use.whole || use.accessors.empty()) return false;
-  std::vector<std::pair<size_t, size_t>> parts;
-  std::vector<std::pair<size_t, size_t>> ranges;
+using Parts = std::vector<std::pair<size_t, size_t>>;
+
+// The parts [begin, end) of a view its accessors use, on a grid of |unit|
+// bytes (4, so that each accessor keeps its alignment, or a meshopt view's
+// stride, so that whole vertices stay together); empty if the view is
+// better kept whole.
+Parts used_parts(size_t size, const Json& view, const ViewUse& use, const Json& accessors, size_t unit) {
+  if (use.whole || use.accessors.empty()) return {};
+  Parts parts, ranges;
   for (size_t i : use.accessors) {
     size_t b, e;
-    if (!accessor_range(accessors[i], view, size, &b, &e)) return false;
-    ranges.emplace_back(b / 4 * 4, std::min(size, (e + 3) / 4 * 4));
+    if (!accessor_range(accessors[i], view, size, &b, &e)) return {};
+    ranges.emplace_back(b / unit * unit, std::min(size, (e + unit - 1) / unit * unit));
   }
   std::sort(ranges.begin(), ranges.end());
   for (const auto& r : ranges)
@@ -491,21 +492,48 @@ bool append_used_parts(const uint8_t* data, size_t size, const Json& view, const
     else parts.push_back(r);
   size_t used = 0;
   for (const auto& p : parts) used += p.second - p.first;
-  if (used + 64 >= size) return false;
-  while (bin->size() % 4) bin->push_back(0);
-  *view_offset = bin->size();
-  std::vector<size_t> moved;  // new start of each part, relative to the view
+  if (used + 64 >= size) return {};
+  return parts;
+}
+
+// The parts' bytes, one after the other, and the accessors' byteOffsets
+// moved to match.
+std::vector<uint8_t> gather_parts(const uint8_t* data, const Parts& parts, const ViewUse& use, Json& accessors) {
+  std::vector<uint8_t> out;
+  std::vector<size_t> moved;
   for (const auto& p : parts) {
-    moved.push_back(bin->size() - *view_offset);
-    bin->insert(bin->end(), data + p.first, data + p.second);
+    moved.push_back(out.size());
+    out.insert(out.end(), data + p.first, data + p.second);
   }
-  *view_length = bin->size() - *view_offset;
   for (size_t i : use.accessors) {
     Json& a = accessors[i];
     size_t off = size_t(a.value("byteOffset", int64_t(0)));
     size_t k = size_t(std::upper_bound(parts.begin(), parts.end(), std::make_pair(off, SIZE_MAX)) - parts.begin()) - 1;
     a["byteOffset"] = moved[k] + (off - parts[k].first);
   }
+  return out;
+}
+
+// A meshopt view of which only parts are still used: those parts, coded
+// again (without the filter, whose input the decoded bytes no longer are).
+// False if the view is kept whole.
+bool trim_meshopt_view(const uint8_t* data, size_t size, Json& view, const ViewUse& use, Json& accessors,
+                       std::vector<uint8_t>* decoded, std::vector<uint8_t>* packed) {
+  Json& ext = view["extensions"][view[kMeshoptDecoded].get<std::string>()];
+  const std::string mode = ext.value("mode", "");
+  const size_t stride = size_t(ext.value("byteStride", int64_t(0)));
+  if (stride == 0 || size % stride != 0) return false;
+  Parts parts = used_parts(size, view, use, accessors, mode == "ATTRIBUTES" ? stride : 4);
+  if (parts.empty()) return false;
+  std::vector<uint8_t> trimmed = gather_parts(data, parts, use, accessors);
+  const std::string new_mode = mode == "ATTRIBUTES" ? mode : "INDICES";
+  if (!encode_meshopt(trimmed.data(), trimmed.size() / stride, stride, new_mode, packed).ok) return false;
+  ext["mode"] = new_mode;
+  ext["count"] = trimmed.size() / stride;
+  ext["byteLength"] = packed->size();
+  ext.erase("filter");
+  view["byteLength"] = trimmed.size();
+  *decoded = std::move(trimmed);
   return true;
 }
 
@@ -555,6 +583,13 @@ Status pack_views(const Document& doc, Json* root_io, std::vector<uint8_t>* bin_
       size_t packed_size;
       st = meshopt_source(doc, v, &packed, &packed_size);
       if (!st.ok) return st;
+      std::vector<uint8_t> trimmed, repacked;
+      if (for_file && root.contains("accessors") &&
+          trim_meshopt_view(data, size, v, uses[i], root["accessors"], &trimmed, &repacked)) {
+        packed = repacked.data();
+        packed_size = repacked.size();
+        size = trimmed.size();
+      }
       const std::string name = v[kMeshoptDecoded].get<std::string>();
       Json& ext = v["extensions"][name];
       ext["buffer"] = 0;
@@ -570,12 +605,14 @@ Status pack_views(const Document& doc, Json* root_io, std::vector<uint8_t>* bin_
         continue;
       }
     }
-    size_t offset, length;
     // A meshopt view's data must stay whole: its compressed bytes decode to all of it.
-    if (!is_meshopt_view(v) && root.contains("accessors") &&
-        append_used_parts(data, size, v, uses[i], root["accessors"], &bin, &offset, &length)) {
-      v["byteOffset"] = offset;
-      v["byteLength"] = length;
+    Parts parts;
+    if (!is_meshopt_view(v) && root.contains("accessors"))
+      parts = used_parts(size, v, uses[i], root["accessors"], 4);
+    if (!parts.empty()) {
+      std::vector<uint8_t> kept = gather_parts(data, parts, uses[i], root["accessors"]);
+      v["byteOffset"] = append(kept.data(), kept.size());
+      v["byteLength"] = kept.size();
     } else {
       v["byteOffset"] = append(data, size);
     }

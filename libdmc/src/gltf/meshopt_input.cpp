@@ -2,6 +2,7 @@
 
 #include <meshoptimizer.h>
 
+#include <algorithm>
 #include <cstring>
 
 namespace dmc {
@@ -132,6 +133,34 @@ Status expand_meshopt(std::vector<uint8_t>* file) {
   uint32_t total = uint32_t(out.size());
   for (int i = 0; i < 4; ++i) out[8 + i] = uint8_t(total >> (8 * i));
   f.swap(out);
+  return Status::Ok();
+}
+
+Status encode_meshopt(const uint8_t* data, size_t count, size_t stride, const std::string& mode,
+                      std::vector<uint8_t>* out) {
+  if (mode == "ATTRIBUTES") {
+    if (stride == 0 || stride % 4 != 0 || stride > 256) return Status::Error("meshopt attributes need a stride of 4..256");
+    static const bool v0 = [] {
+      meshopt_encodeVertexVersion(0);
+      return true;
+    }();
+    (void)v0;
+    out->resize(meshopt_encodeVertexBufferBound(count, stride));
+    out->resize(meshopt_encodeVertexBuffer(out->data(), out->size(), data, count, stride));
+  } else if (mode == "INDICES" && (stride == 2 || stride == 4)) {
+    std::vector<uint32_t> idx(count);
+    for (size_t i = 0; i < count; ++i) {
+      uint32_t v = 0;
+      std::memcpy(&v, data + i * stride, stride);
+      idx[i] = v;
+    }
+    meshopt_encodeIndexVersion(1);
+    out->resize(meshopt_encodeIndexSequenceBound(count, count ? *std::max_element(idx.begin(), idx.end()) + 1 : 0));
+    out->resize(meshopt_encodeIndexSequence(out->data(), out->size(), idx.data(), count));
+  } else {
+    return Status::Error("cannot code meshopt mode " + mode);
+  }
+  if (out->empty()) return Status::Error("meshopt encoding failed");
   return Status::Ok();
 }
 

@@ -26,5 +26,11 @@ bool is_meshopt_view(const Json& view);
 // as above) and the fallback buffers are gone. Leaves other files untouched.
 Status expand_meshopt(std::vector<uint8_t>* file);
 
+// Codes |count| elements of |stride| bytes as an EXT_meshopt_compression
+// bufferView of |mode| ATTRIBUTES or INDICES (version 0, which every
+// decoder of the extension reads).
+Status encode_meshopt(const uint8_t* data, size_t count, size_t stride, const std::string& mode,
+                      std::vector<uint8_t>* out);
+
 }  // namespace gltf
 }  // namespace dmc
