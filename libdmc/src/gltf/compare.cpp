@@ -134,8 +134,7 @@ class Matcher {
   uint32_t nearest(const float* q, double* best_sq) const {
     int64_t c[3], reach = 0;
     for (int a = 0; a < 3; ++a) {
-      double x = std::floor((double(q[a]) - lo_[a]) / cell_);
-      c[a] = int64_t(std::min(std::max(x, 0.0), double(n_[a] - 1)));
+      c[a] = coord(a, double(q[a]));
       reach = std::max(reach, std::max(c[a], n_[a] - 1 - c[a]));
     }
     double best = std::numeric_limits<double>::infinity();
@@ -157,13 +156,14 @@ class Matcher {
       hi[a] = -lo_[a];
     }
     for (uint32_t v = 0; v < V; ++v)
-      for (int a = 0; a < 3; ++a) {
-        lo_[a] = std::min(lo_[a], double(base(v)[a]));
-        hi[a] = std::max(hi[a], double(base(v)[a]));
-      }
+      for (int a = 0; a < 3; ++a)
+        if (std::isfinite(base(v)[a])) {
+          lo_[a] = std::min(lo_[a], double(base(v)[a]));
+          hi[a] = std::max(hi[a], double(base(v)[a]));
+        }
     double ext = 0;
     for (int a = 0; a < 3; ++a) {
-      if (!V) lo_[a] = hi[a] = 0;
+      if (!(lo_[a] <= hi[a]) || !std::isfinite(hi[a] - lo_[a])) lo_[a] = hi[a] = 0;
       ext = std::max(ext, hi[a] - lo_[a]);
     }
     // The smallest cell that keeps the cell count near V, so that flat or
@@ -189,10 +189,16 @@ class Matcher {
     for (uint32_t v = 0; v < V; ++v) items_[fill[of[v]]++] = v;
   }
 
+  // Grid coordinate along |a|, clamped to the grid (non-finite values to its
+  // first cell: their distances are never smaller than a finite best).
+  int64_t coord(int a, double x) const {
+    double c = std::floor((x - lo_[a]) / cell_);
+    return std::isfinite(c) ? int64_t(std::min(std::max(c, 0.0), double(n_[a] - 1))) : 0;
+  }
+
   size_t cell_of(const float* p) const {
     int64_t c[3];
-    for (int a = 0; a < 3; ++a)
-      c[a] = std::min(std::max(int64_t(std::floor((double(p[a]) - lo_[a]) / cell_)), int64_t(0)), n_[a] - 1);
+    for (int a = 0; a < 3; ++a) c[a] = coord(a, double(p[a]));
     return size_t((c[2] * n_[1] + c[1]) * n_[0] + c[0]);
   }
 
@@ -264,7 +270,7 @@ bool same_layout(const MorphFrames& a, const MorphFrames& b) {
 // For each drawn original vertex, its candidate vertex (UINT32_MAX for the
 // others).
 std::vector<uint32_t> pair_vertices(const Placed& o, const Placed& c, const Matcher& m,
-                                    const std::vector<uint32_t>& keys, bool* reordered) {
+                                    const std::vector<uint32_t>& keys, bool* reordered, bool* unmatched) {
   const uint32_t V = o.f->vertex_count;
   std::vector<uint8_t> drawn = referenced(*o.f);
   std::vector<uint32_t> pair(V, UINT32_MAX);
@@ -280,6 +286,7 @@ std::vector<uint32_t> pair_vertices(const Placed& o, const Placed& c, const Matc
     key_trajectory(o, keys, v, q.data());
     double d;
     pair[v] = m.nearest(q.data(), &d);
+    *unmatched = *unmatched || pair[v] == UINT32_MAX;
   }
   return pair;
 }
@@ -395,8 +402,9 @@ class Comparer {
     // Equal placements map exactly: a copy must compare at zero, not at the
     // rounding of a matrix inverse.
     to_units = o.frame == p.frame ? identity() : mul(inv, p.frame);
-    bool reordered;
-    std::vector<uint32_t> pair = pair_vertices(o, p, matcher(size_t(c), keys), keys, &reordered);
+    bool reordered, unmatched = false;
+    std::vector<uint32_t> pair = pair_vertices(o, p, matcher(size_t(c), keys), keys, &reordered, &unmatched);
+    if (unmatched) return Status::Error(w + ": positions that are not finite numbers");
     PrimitiveComparison pc = measure(o, p, to_units, pair);
     pc.reordered = reordered;
     add(pc, out);
