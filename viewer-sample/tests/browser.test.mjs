@@ -163,6 +163,14 @@ for (const c of browserCases) {
       console.log(`# ${c.name}: ${s.fileBytes} B, V=${s.vertices} F=${s.triangles} T=${s.targets}, decode ${s.decodeMs.toFixed(1)} ms ` +
         `(${s.worker ? 'worker' : 'main thread'}), load ${s.loadMs.toFixed(1)} ms, KG ${s.kg === null ? 'n/a' : s.kg.toFixed(4) + ' %'}`);
       assert.equal(s.compressed, true);
+      if (c.source.endsWith('.gltf')) {
+        // From a .gltf with external files: one self-contained GLB (the page
+        // loads it from test-output/data/, where they are not).
+        const json = readGLB(c.compressed).json;
+        const external = [...(json.buffers || []), ...(json.images || [])].filter((x) => x.uri !== undefined);
+        assert.deepEqual(external, [], 'the GLB refers to external files');
+        console.log(`# ${c.name}: ${json.buffers.length} buffer and ${(json.images || []).length} image(s) inside the GLB`);
+      }
       assert.equal(s.streams, expectedStreams(c));
       if (!c.reuse) {
         assert.equal(s.vertices, prims.reduce((a, p) => a + p.vertices, 0));
