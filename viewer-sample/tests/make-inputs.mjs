@@ -8,7 +8,7 @@
 //
 // Usage: node tests/make-inputs.mjs [--quick]   (--quick: bundled samples only)
 import { execFileSync } from 'node:child_process';
-import { existsSync, mkdirSync, readFileSync, statSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readdirSync, readFileSync, statSync, writeFileSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { readGLB, accessorArray, primitiveTriangles } from './lib/glb.mjs';
@@ -107,6 +107,22 @@ export const REALWORLD = [
   ['AnimatedMorphCube', 'AnimatedMorphCube/AnimatedMorphCube.gltf', { mixes: true }],
 ];
 
+const SAMPLE_FLAGS = { 'skinned-face': { skinned: true, mixes: true } };
+
+// REALWORLD, then any other .glb or <dir>/<dir>.gltf found there.
+function realworldFiles() {
+  const dir = join(SHARED, 'realworld');
+  const known = new Set(REALWORLD.map(([, file]) => file));
+  const found = [];
+  if (existsSync(dir))
+    for (const e of readdirSync(dir, { withFileTypes: true }).sort((a, b) => (a.name < b.name ? -1 : 1))) {
+      const file = e.isDirectory() ? e.name + '/' + e.name + '.gltf' : e.name;
+      if ((e.isDirectory() ? existsSync(join(dir, file)) : file.endsWith('.glb')) && !known.has(file))
+        found.push([file.replace(/\.(glb|gltf)$/, '').split('/').pop(), file, {}]);
+    }
+  return [...REALWORLD, ...found];
+}
+
 function stamp(parts) {
   return JSON.stringify(parts.map((p) => (typeof p === 'string' && existsSync(p) ? [p, statSync(p).mtimeMs, statSync(p).size] : p)));
 }
@@ -155,10 +171,10 @@ export function makeInputs({ quick = false, log = console.log } = {}) {
   };
 
   const samples = join(ROOT, 'samples');
-  encode('wave-sheet', join(samples, 'wave-sheet.glb'), [], { browser: true });
-  encode('bending-tube', join(samples, 'bending-tube.glb'), [], { browser: true });
-  encode('blob-moon', join(samples, 'blob-moon.glb'), [], { browser: true });
-  encode('skinned-face', join(samples, 'skinned-face.glb'), [], { browser: true, skinned: true, mixes: true });
+  for (const file of readdirSync(samples).filter((f) => f.endsWith('.glb')).sort()) {
+    const name = file.slice(0, -4);
+    encode(name, join(samples, file), [], { browser: true, ...(SAMPLE_FLAGS[name] || {}) });
+  }
   encode('skinned-face-raw', join(samples, 'skinned-face.glb'), ['--base', 'raw'], { skinned: true });
   encode('skinned-face-reuse', join(samples, 'skinned-face.glb'), [], { derive: withReuse, browser: true, reuse: true, skinned: true, mixes: true });
   encode('bending-tube-raw', join(samples, 'bending-tube.glb'), ['--base', 'raw']);
@@ -174,7 +190,7 @@ export function makeInputs({ quick = false, log = console.log } = {}) {
   encode('bending-tube-reuse-raw', join(samples, 'bending-tube.glb'), ['--base', 'raw'], { derive: withReuse, reuse: true });
   if (!quick) {
     encode('horse-gallop', join(SHARED, 'horse-gallop.glb'), [], { browser: true, dataset: true });
-    for (const [name, file, extra] of REALWORLD) encode(name, join(SHARED, 'realworld', file), [], { browser: true, realworld: true, ...extra });
+    for (const [name, file, extra] of realworldFiles()) encode(name, join(SHARED, 'realworld', file), [], { browser: true, realworld: true, ...extra });
     encode('robot-expressive-raw', join(SHARED, 'realworld/robot-expressive.glb'), ['--base', 'raw'], { browser: true, realworld: true });
   }
   const manifest = { dmc, cases, skipped };
