@@ -149,7 +149,18 @@ async function parseGLB(bytes, name, path = '') {
     mixer = new THREE.AnimationMixer(gltf.scene);
     mixer.clipAction(clip).play();
   }
-  return { gltf, scene, mixer, clip, bytes: bytes.byteLength, name, loadMs, plugin, bounds };
+  const external = path ? await externalBytes(gltf.parser.json, path) : 0;
+  return { gltf, scene, mixer, clip, bytes: bytes.byteLength + external, name, loadMs, plugin, bounds };
+}
+
+// A .gltf's size is its JSON and the buffers and images it names.
+async function externalBytes(json, path) {
+  const uris = [...(json.buffers || []), ...(json.images || [])].map((x) => x.uri).filter((u) => u && !u.startsWith('data:'));
+  const sizes = await Promise.all(uris.map(async (u) => {
+    const r = await fetch(path + u, { method: 'HEAD' }).catch(() => null);
+    return r && r.ok ? Number(r.headers.get('content-length')) || 0 : 0;
+  }));
+  return sizes.reduce((a, b) => a + b, 0);
 }
 
 // Whether the bounds of each mesh with decoded targets (a SkinnedMesh's own,

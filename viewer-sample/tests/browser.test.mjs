@@ -16,7 +16,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { mkdirSync, rmSync, symlinkSync } from 'node:fs';
+import { mkdirSync, readFileSync, rmSync, statSync, symlinkSync } from 'node:fs';
 import { basename, dirname, join, relative, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { makeInputs, OUT } from './make-inputs.mjs';
@@ -170,6 +170,10 @@ for (const c of browserCases) {
         const external = [...(json.buffers || []), ...(json.images || [])].filter((x) => x.uri !== undefined);
         assert.deepEqual(external, [], 'the GLB refers to external files');
         console.log(`# ${c.name}: ${json.buffers.length} buffer and ${(json.images || []).length} image(s) inside the GLB`);
+        const src = JSON.parse(readFileSync(c.original, 'utf8'));
+        const files = [...(src.buffers || []), ...(src.images || [])].filter((x) => x.uri && !x.uri.startsWith('data:'));
+        const bytes = files.reduce((a, x) => a + statSync(join(dirname(c.original), decodeURIComponent(x.uri))).size, statSync(c.original).size);
+        assert.equal(s.original.fileBytes, bytes, 'the page counts the .gltf with its external files');
       }
       assert.equal(s.streams, expectedStreams(c));
       if (!c.reuse) {
