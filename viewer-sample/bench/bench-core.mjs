@@ -12,15 +12,15 @@ export function dmcJobs(dmcBytes, decodedBytes) {
   const jobs = [];
   for (const { mesh, primitive, prim, ext } of compressedPrimitives(comp)) {
     const dp = dec.json.meshes[mesh].primitives[primitive];
-    const views = [ext.bufferView];
-    if (ext.attributes) for (const k of Object.keys(ext.attributes)) views.push(ext.attributes[k]);
-    for (const v of views) {
-      jobs.push({
-        stream: bufferViewBytes(comp, v).slice(), triangles: primitiveTriangles(dec, dp),
-        base: accessorArray(dec, dp.attributes.POSITION),
-        floats: prim.targets.length * comp.json.accessors[prim.attributes.POSITION].count * 3,
-      });
-    }
+    // Per semantic, its streams: POSITION's bufferView and chunks, NORMAL /
+    // TANGENT one view or an array. A semantic's T·V·3 floats are counted
+    // on its first stream.
+    const semantics = [[ext.bufferView, ...(ext.chunks || [])]];
+    if (ext.attributes) for (const k of Object.keys(ext.attributes)) semantics.push([].concat(ext.attributes[k]));
+    const triangles = primitiveTriangles(dec, dp), base = accessorArray(dec, dp.attributes.POSITION);
+    const floats = prim.targets.length * comp.json.accessors[prim.attributes.POSITION].count * 3;
+    for (const views of semantics)
+      views.forEach((v, i) => jobs.push({ stream: bufferViewBytes(comp, v).slice(), triangles, base, floats: i === 0 ? floats : 0 }));
   }
   return jobs;
 }
