@@ -257,6 +257,7 @@ int run_encode(const EncodeArgs& a) {
                                                          : gltf::Representation::kAuto;
   fo.fallback = a.fallback;
   fo.sparse_animations = !a.keep_animations;
+  fo.compact_animations = !a.keep_animations;
   fo.target_normals = a.target_normals == "keep"        ? gltf::TargetNormals::kKeep
                       : a.target_normals == "recompute" ? gltf::TargetNormals::kRecompute
                                                         : gltf::TargetNormals::kCompress;

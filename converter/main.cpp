@@ -69,7 +69,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"compress", "keep", "recompute"}));
   e->add_option("--normal-error", enc.normal_error, "KG error target for target normals in percent (default 1)");
   e->add_flag("--keep-animations", enc.keep_animations,
-              "leave weight animation tracks as they are (default: stored as sparse accessors, losslessly)");
+              "leave animation data as it is (default: constant tracks to one key, rotations as 16-bit integers, "
+              "other values to 16 significant bits, one-hot weight tracks as sparse accessors)");
   e->add_option("--basis-precision", enc.basis_precision,
                 "scale of basis/average steps relative to the balance point (default 1)");
   e->add_option("--rdo", enc.rdo,

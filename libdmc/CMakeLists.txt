@@ -41,6 +41,7 @@ if(DMC_BUILD_TOOLS)
     src/gltf/encode_file.cpp
     src/gltf/meshopt_input.cpp
     src/gltf/morph_kind.cpp
+    src/gltf/animation_coder.cpp
     src/gltf/morph_file.cpp)
   target_include_directories(dmc_gltf PUBLIC src /usr/include/stb)
   target_link_libraries(dmc_gltf PUBLIC dmc_encoder TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json draco::draco

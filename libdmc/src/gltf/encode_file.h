@@ -26,6 +26,9 @@ struct FileOptions {
   bool draco_all = true;
   bool fallback = false;          // keep float32 target data for other loaders
   bool sparse_animations = true;  // store weight tracks as sparse accessors
+  // Constant tracks to one key, rotations as 16-bit integers, other values
+  // to 16 significant bits (animation_coder.h).
+  bool compact_animations = true;
   // Compressed targets of a primitive share one data-less accessor whose
   // min/max bound them all, instead of one accessor each (unless fallback).
   bool compact_accessors = true;
