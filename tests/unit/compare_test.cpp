@@ -166,6 +166,7 @@ struct Layout {
   std::function<void(std::vector<MorphFrames>* orig, std::vector<MorphFrames>* cand)> make;
 };
 std::string layout_name(const testing::TestParamInfo<Layout>& i) { return i.param.name; }
+void PrintTo(const Layout& l, std::ostream* os) { *os << l.name; }
 
 void expect_exact(const std::vector<MorphFrames>& orig, const std::vector<MorphFrames>& cand) {
   ASSERT_NE(orig[0].vertex_count, 0u);
@@ -436,6 +437,7 @@ struct PackCase {
   double max_kg;      // what its quantisation allows
 };
 std::string pack_name(const testing::TestParamInfo<PackCase>& i) { return i.param.name; }
+void PrintTo(const PackCase& c, std::ostream* os) { *os << c.file << " " << (*c.flags ? c.flags : "(default)"); }
 
 class GltfpackOutput : public testing::TestWithParam<PackCase> {};
 TEST_P(GltfpackOutput, ComparesEveryMorphPrimitive) {
