@@ -44,6 +44,7 @@ export class DMCMeshMorphCompression {
     this.stats = [];      // one entry per decoded stream
     this._done = new Map();  // BufferGeometry -> Promise, for geometries shared by primitives
     this._decoded = new Set();  // geometries whose targets the plugin wrote
+    this.skinnedBounds = { meshes: 0, ms: 0 };  // afterRoot's work
   }
 
   _hasData(accessorIndex) {
@@ -223,67 +224,80 @@ export class DMCMeshMorphCompression {
   // computes itself on first use.
   afterRoot(result) {
     if (!this._decoded.size) return null;
+    const t0 = performance.now();
     for (const scene of result.scenes || [result.scene]) {
       if (!scene) continue;
       scene.updateMatrixWorld(true);
       scene.traverse((o) => {
-        if (o.isSkinnedMesh && o.skeleton && this._decoded.has(o.geometry)) computeSkinnedMorphBounds(o);
+        if (!o.isSkinnedMesh || !o.skeleton || !this._decoded.has(o.geometry)) return;
+        computeSkinnedMorphBounds(o);
+        ++this.skinnedBounds.meshes;
       });
     }
+    this.skinnedBounds.ms = performance.now() - t0;
     return null;
   }
 }
 
 // The skinned mesh's own box and sphere (three.js's SkinnedMesh bounds, in
 // the mesh's space after skinning) of the base and of base + target k at
-// full weight, for every k, in the skeleton's current pose.
+// full weight, for every k, in the skeleton's current pose. Two passes over
+// the points (box, then the sphere about its centre), none stored: a long
+// skinned animation has (T + 1) V of them.
 function computeSkinnedMorphBounds(mesh) {
-  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
-  const count = forEachSkinnedPoint(mesh, (x, y, z) => {
-    if (x < lo[0]) lo[0] = x;
-    if (x > hi[0]) hi[0] = x;
-    if (y < lo[1]) lo[1] = y;
-    if (y > hi[1]) hi[1] = y;
-    if (z < lo[2]) lo[2] = z;
-    if (z > hi[2]) hi[2] = z;
-  });
-  mesh.boundingBox = new Box3();
-  mesh.boundingSphere = new Sphere();
-  if (count === 0) return;
-  mesh.boundingBox.set(new Vector3(...lo), new Vector3(...hi));
-  const c = mesh.boundingBox.getCenter(new Vector3());
-  let r2 = 0;
-  forEachSkinnedPoint(mesh, (x, y, z) => { r2 = Math.max(r2, (x - c.x) ** 2 + (y - c.y) ** 2 + (z - c.z) ** 2); });
-  mesh.boundingSphere.set(c, Math.sqrt(r2));
-}
-
-// Calls fn(x, y, z) with every vertex of the base and of each full-weight
-// target after skinning: per vertex, the blend of the bone matrices is
-// formed once and applied to T + 1 positions. Returns the vertex count.
-function forEachSkinnedPoint(mesh, fn) {
   const g = mesh.geometry;
   const base = floatsOf(g.attributes.position);
   const targets = (g.morphAttributes.position || []).map((a) => floatsOf(a));
-  const skinIndex = g.attributes.skinIndex, skinWeight = g.attributes.skinWeight;
+  const blend = blendedSkinMatrices(mesh);
   const V = base.length / 3;
-  const bones = boneTransforms(mesh);
-  const m = new Float64Array(12);
-  for (let v = 0; v < V; ++v) {
-    m.fill(0);
-    for (let c = 0; c < skinIndex.itemSize; ++c) {
-      const w = skinWeight.getComponent(v, c);
-      const b = bones[skinIndex.getComponent(v, c)];
-      if (w === 0 || !b) continue;
-      for (let i = 0; i < 12; ++i) m[i] += w * b[i];
-    }
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  const q = new Float64Array(3);
+  for (let v = 0; v < V; ++v)
     for (let k = -1; k < targets.length; ++k) {
-      const x = base[3 * v] + (k >= 0 ? targets[k][3 * v] : 0);
-      const y = base[3 * v + 1] + (k >= 0 ? targets[k][3 * v + 1] : 0);
-      const z = base[3 * v + 2] + (k >= 0 ? targets[k][3 * v + 2] : 0);
-      fn(m[0] * x + m[3] * y + m[6] * z + m[9], m[1] * x + m[4] * y + m[7] * z + m[10], m[2] * x + m[5] * y + m[8] * z + m[11]);
+      skinPoint(blend, v, base, k < 0 ? null : targets[k], q);
+      for (let a = 0; a < 3; ++a) {
+        if (q[a] < lo[a]) lo[a] = q[a];
+        if (q[a] > hi[a]) hi[a] = q[a];
+      }
     }
-  }
-  return V;
+  mesh.boundingBox = new Box3();
+  mesh.boundingSphere = new Sphere();
+  if (V === 0) return;
+  mesh.boundingBox.set(new Vector3(...lo), new Vector3(...hi));
+  const c = mesh.boundingBox.getCenter(new Vector3());
+  let r2 = 0;
+  for (let v = 0; v < V; ++v)
+    for (let k = -1; k < targets.length; ++k) {
+      skinPoint(blend, v, base, k < 0 ? null : targets[k], q);
+      r2 = Math.max(r2, (q[0] - c.x) ** 2 + (q[1] - c.y) ** 2 + (q[2] - c.z) ** 2);
+    }
+  mesh.boundingSphere.set(c, Math.sqrt(r2));
+}
+
+// Vertex v of base (+ target d) through its blended skin matrix, into q.
+function skinPoint(blend, v, base, d, q) {
+  const i = 3 * v, m = 12 * v;
+  const x = base[i] + (d ? d[i] : 0), y = base[i + 1] + (d ? d[i + 1] : 0), z = base[i + 2] + (d ? d[i + 2] : 0);
+  q[0] = blend[m] * x + blend[m + 3] * y + blend[m + 6] * z + blend[m + 9];
+  q[1] = blend[m + 1] * x + blend[m + 4] * y + blend[m + 7] * z + blend[m + 10];
+  q[2] = blend[m + 2] * x + blend[m + 5] * y + blend[m + 8] * z + blend[m + 11];
+}
+
+// Per vertex, the weighted sum of its bones' transforms (boneTransforms),
+// 12 values each: the matrix SkinnedMesh.applyBoneTransform applies.
+function blendedSkinMatrices(mesh) {
+  const g = mesh.geometry;
+  const joints = floatsOf(g.attributes.skinIndex), weights = floatsOf(g.attributes.skinWeight);
+  const n = g.attributes.skinIndex.itemSize, V = g.attributes.position.count;
+  const bones = boneTransforms(mesh);
+  const out = new Float64Array(12 * V);
+  for (let v = 0; v < V; ++v)
+    for (let c = 0; c < n; ++c) {
+      const w = weights[n * v + c], b = bones[joints[n * v + c]];
+      if (w === 0 || !b) continue;
+      for (let i = 0; i < 12; ++i) out[12 * v + i] += w * b[i];
+    }
+  return out;
 }
 
 // Per bone, the affine part (column-major 3x4) of bindMatrixInverse *

@@ -256,6 +256,7 @@ function summary() {
     original: state.original ? { name: state.original.name, fileBytes: state.original.bytes } : null,
     kg: state.kg ? state.kg.kg : null, maxError: state.kg ? state.kg.maxError : null,
     kgMs: state.kg ? state.kg.ms : null, kgInWorker: state.kg ? state.kg.inWorker : null,
+    skinnedBounds: d.plugin ? d.plugin.skinnedBounds : null,
   };
 }
 

@@ -205,8 +205,9 @@ for (const c of browserCases) {
       }
       const skinned = bounds.filter((b) => b.skinned).length;
       if (c.skinned) assert.ok(skinned > 0, 'a skinned mesh with targets');
-      console.log(`# ${c.name}: bounds of ${bounds.length} mesh(es) (${skinned} skinned) hold ${bounds.reduce((a, b) => a + b.checked, 0)} ` +
-        'positions of the base and every full-weight target');
+      assert.equal(s.skinnedBounds.meshes, skinned, 'skinned bounds computed by the plugin');
+      console.log(`# ${c.name}: bounds of ${bounds.length} mesh(es) (${skinned} skinned, in ${s.skinnedBounds.ms.toFixed(1)} ms) hold ` +
+        `${bounds.reduce((a, b) => a + b.checked, 0)} positions of the base and every full-weight target`);
 
       // KG error of the page against dmc compare.
       const cmp = nativeKG(c);
