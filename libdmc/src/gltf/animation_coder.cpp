@@ -86,11 +86,26 @@ void compact_track(Document* doc, Json& sampler, const std::string& path, const 
   r->bytes_before += values.size() * 4;
   // Quantised first: keys that differ only by float noise become equal, and
   // the track constant.
+  // Rotations, and weights within [-1, 1], as normalised 16-bit integers
+  // (unsigned where no weight is negative); the rest as rounded floats.
+  float lo = 0, hi = 0;
+  for (float v : values) {
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  const bool integers = path == "rotation" || (path == "weights" && lo >= -1 && hi <= 1);
+  const bool unsigned_ints = path == "weights" && lo >= 0;
   std::vector<int16_t> q;
-  if (path == "rotation") {
+  if (integers) {
     q.resize(values.size());
-    for (size_t i = 0; i < values.size(); ++i)
-      q[i] = int16_t(std::lround(std::max(-1.0f, std::min(1.0f, values[i])) * 32767.0f));
+    for (size_t i = 0; i < values.size(); ++i) {
+      float v = std::max(-1.0f, std::min(1.0f, values[i]));
+      // 12 significant bits, as gltfpack's default: the low bits left zero
+      // are what the transport's compression removes.
+      double grid = unsigned_ints ? 65535.0 / 16 : 32767.0 / 16;
+      double x = std::nearbyint(double(v) * grid) * 16;
+      q[i] = unsigned_ints ? int16_t(uint16_t(std::min(65535.0, x))) : int16_t(std::max(-32767.0, std::min(32767.0, x)));
+    }
   } else {
     for (float& v : values) v = round_mantissa(v);
   }
@@ -112,10 +127,10 @@ void compact_track(Document* doc, Json& sampler, const std::string& path, const 
   acc["count"] = values.size() / size_t(comps);
   if (!q.empty()) {
     acc["bufferView"] = add_view_of(doc, q);
-    acc["componentType"] = 5122;
+    acc["componentType"] = unsigned_ints ? 5123 : 5122;
     acc["normalized"] = true;
     r->bytes_after += q.size() * 2;
-    ++r->rotation_tracks;
+    ++r->integer_tracks;
   } else {
     acc["bufferView"] = add_view_of(doc, values);
     r->bytes_after += values.size() * 4;

@@ -1,10 +1,10 @@
 // Animation data made small for delivery, without any extension a loader
 // would need: constant tracks reduced to one key (exactly), rotations as
-// normalised 16-bit integers (core glTF allows them for rotation outputs),
-// and translation, scale and weight values rounded to 16 significant bits,
+// normalised 16-bit integers, and so are weights within [-1, 1] (core glTF
+// allows both), other values rounded to 16 significant bits,
 // so that the transport's compression (brotli, gzip) finds their
-// repetition. What it changes is at most 1/65534 of a rotation component
-// and 2^-17 of any other value.
+// repetition. A rotation component or weight moves by at most 1/65534, any
+// other value by 2^-17 of itself.
 #pragma once
 
 #include <cstdint>
@@ -16,7 +16,7 @@ namespace gltf {
 
 struct AnimationReport {
   uint32_t constant_tracks = 0;   // reduced to one key
-  uint32_t rotation_tracks = 0;   // stored as normalised 16-bit integers
+  uint32_t integer_tracks = 0;    // rotations and weights as normalised 16-bit integers
   uint32_t rounded_tracks = 0;    // values rounded to 16 significant bits
   uint64_t bytes_before = 0, bytes_after = 0;  // of the sampler data rewritten
 };

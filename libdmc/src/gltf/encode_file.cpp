@@ -846,17 +846,18 @@ void finish_document(Job& job) {
       share_target_accessors(doc->json, doc->json["meshes"][size_t(c.mesh)]["primitives"][size_t(c.prim)], c.semantics);
     drop_unreferenced_accessors(doc->json);
   }
+  // One-hot frame tracks first: as sparse floats they are smaller still.
+  if (job.o.sparse_animations) job.report->animation_bytes_saved = sparsify_weight_tracks(doc);
   if (job.o.compact_animations) {
     AnimationReport a;
     compact_animations(doc, &a);
-    if (a.constant_tracks + a.rotation_tracks + a.rounded_tracks > 0)
+    if (a.constant_tracks + a.integer_tracks + a.rounded_tracks > 0)
       job.report->notes.push_back("animations: " + std::to_string(a.constant_tracks) + " constant tracks to one key, " +
-                                  std::to_string(a.rotation_tracks) + " rotation tracks as 16-bit integers, " +
-                                  std::to_string(a.rounded_tracks) + " tracks to 16 significant bits (" +
+                                  std::to_string(a.integer_tracks) + " tracks as 16-bit integers, " +
+                                  std::to_string(a.rounded_tracks) + " to 16 significant bits (" +
                                   std::to_string(a.bytes_before) + " -> " + std::to_string(a.bytes_after) +
                                   " bytes)");
   }
-  if (job.o.sparse_animations) job.report->animation_bytes_saved = sparsify_weight_tracks(doc);
   if (job.any_dmc) declare_extension(&doc->json, kExtension, !job.o.fallback);
   bool any_draco = false;
   for_each_primitive(doc->json, [&](int, int, const Json& prim) {
