@@ -428,6 +428,52 @@ TEST(Cli, JsonNotesMatchTheText) {
   EXPECT_EQ(Json::parse(json)["notes"].get<std::vector<std::string>>(), printed);
 }
 
+// The float32 values of accessor |index|, in place (tightly packed, no
+// sparse part).
+float* accessor_data(gltf::Document* doc, int index, size_t floats) {
+  const Json& acc = doc->json["accessors"][size_t(index)];
+  const Json& view = doc->json["bufferViews"][acc["bufferView"].get<size_t>()];
+  EXPECT_FALSE(acc.contains("sparse"));
+  EXPECT_EQ(view.value("byteStride", size_t(0)) % (floats * 4), 0u);
+  size_t at = view.value("byteOffset", size_t(0)) + acc.value("byteOffset", size_t(0));
+  return reinterpret_cast<float*>(&doc->buffers[view["buffer"].get<size_t>()][at]);
+}
+
+// A skinned mesh's node transform is ignored by viewers: a tool that stores
+// positions in other units puts the way back into the inverse bind
+// matrices, and compare follows the skin, not the node.
+TEST(Compare, SkinnedCandidateIsMappedThroughItsSkin) {
+  gltf::Document orig, cand;
+  ASSERT_TRUE(gltf::load_document(sample("skinned-face.glb"), &orig).ok);
+  cand = orig;
+  const double s = 1.0 / 1024, t[3] = {0.1, 0.5, -0.2};
+  for (const Json& prim : cand.json["meshes"][0]["primitives"]) {
+    const size_t V = cand.json["accessors"][prim["attributes"]["POSITION"].get<size_t>()]["count"].get<size_t>();
+    float* p = accessor_data(&cand, prim["attributes"]["POSITION"].get<int>(), 3);
+    for (size_t i = 0; i < 3 * V; ++i) p[i] = float((p[i] - t[i % 3]) / s);
+    for (const Json& target : prim["targets"]) {
+      float* d = accessor_data(&cand, target["POSITION"].get<int>(), 3);
+      for (size_t i = 0; i < 3 * V; ++i) d[i] = float(d[i] / s);
+    }
+  }
+  const Json& skin = cand.json["skins"][0];
+  float* ibm = accessor_data(&cand, skin["inverseBindMatrices"].get<int>(), 16);
+  for (size_t j = 0; j < skin["joints"].size(); ++j) {  // IBM' = IBM x (translate t, scale s)
+    float* m = ibm + 16 * j;
+    for (int r = 0; r < 4; ++r) {
+      m[12 + r] = float(m[r] * t[0] + m[4 + r] * t[1] + m[8 + r] * t[2] + m[12 + r]);
+      for (int c = 0; c < 3; ++c) m[4 * c + r] = float(m[4 * c + r] * s);
+    }
+  }
+  cand.json["nodes"][0]["scale"] = {3, 3, 3};  // ignored by viewers, and by compare
+  gltf::Comparison c;
+  Status st = gltf::compare_documents(orig, cand, &c);
+  ASSERT_TRUE(st.ok) << st.message;
+  ASSERT_EQ(c.per_primitive.size(), 2u);
+  EXPECT_LT(c.error.max_error, 1e-6);  // float rounding of the stored values
+  EXPECT_LT(c.error.kg_pct(), 1e-4);
+}
+
 // ---- gltfpack's outputs of the real-world files.
 
 struct PackCase {
