@@ -13,11 +13,15 @@
 // list and base positions of that geometry and gives every target its own
 // Float32BufferAttribute.
 //
-// Bounding volumes: the geometry's hold the base and every target at full
-// weight. A SkinnedMesh has its own, which three.js computes through the
-// skeleton; the skeleton is bound after loadMesh, so the plugin computes
-// them in afterRoot (all skins bound, every node's matrix known) and leaves
-// them unset until then.
+// Bounding volumes hold every pose the weights can give: each vertex's
+// range is the box of base and base + target k when the file's clips only
+// blend frames (weights >= 0 summing to at most 1: frame sequences), else
+// base + the sum of every target's range over the weights' range (at least
+// [0, 1]: blendshapes mixed by clips or set by code). A SkinnedMesh has
+// bounds of its own, which three.js computes through the skeleton; the
+// skeleton is bound after loadMesh, so the plugin computes them in afterRoot
+// (all skins bound, every node's matrix known) and leaves them unset until
+// then.
 import { Box3, Float32BufferAttribute, Matrix4, Sphere, Vector3 } from 'three';
 
 const NAME = 'DMC_mesh_morph_compression';
@@ -43,7 +47,7 @@ export class DMCMeshMorphCompression {
     this.used = (json.extensionsUsed || []).includes(NAME);
     this.stats = [];      // one entry per decoded stream
     this._done = new Map();  // BufferGeometry -> Promise, for geometries shared by primitives
-    this._decoded = new Set();  // geometries whose targets the plugin wrote
+    this._boxes = new Map();  // geometry -> per-vertex ranges (vertexBoxes), for skinned bounds
     this.skinnedBounds = { meshes: 0, ms: 0 };  // afterRoot's work
   }
 
@@ -197,8 +201,39 @@ export class DMCMeshMorphCompression {
       geometry.morphAttributes.normal = recomputedNormalTargets(geometry, triangles, decoded[0][2], T, names);
     }
     geometry.morphTargetsRelative = true;
-    computeMorphBounds(geometry, base, decoded[0][2], T);
-    this._decoded.add(geometry);
+    const boxes = vertexBoxes(base, decoded[0][2], T, await this._weightRange(meshIndex, T));
+    setBounds(geometry, boundsOfBoxes(boxes, null));
+    this._boxes.set(geometry, boxes);
+  }
+
+  // The weights the mesh's clips give (no clip: code sets them, each in
+  // [0, 1]); convex when every key blends at most one frame's worth.
+  async _weightRange(meshIndex, T) {
+    const json = this.parser.json;
+    const nodes = new Set();
+    (json.nodes || []).forEach((n, i) => { if (n.mesh === meshIndex) nodes.add(i); });
+    const samplers = [];
+    for (const a of json.animations || [])
+      for (const ch of a.channels || [])
+        if (ch.target && ch.target.path === 'weights' && nodes.has(ch.target.node) && a.samplers[ch.sampler]) samplers.push(a.samplers[ch.sampler]);
+    const range = { convex: samplers.length > 0, lo: 0, hi: 1 };
+    for (const s of samplers) {
+      const w = floatsOf(await this.parser.getDependency('accessor', s.output));
+      // CUBICSPLINE keys are in-tangent, value, out-tangent; between keys the curve may overshoot.
+      const cubic = s.interpolation === 'CUBICSPLINE', stride = cubic ? 3 * T : T, off = cubic ? T : 0;
+      if (cubic) range.convex = false;
+      for (let key = 0; key + stride <= w.length; key += stride) {
+        let sum = 0;
+        for (let k = 0; k < T; ++k) {
+          const x = w[key + off + k];
+          sum += x;
+          range.lo = Math.min(range.lo, x);
+          range.hi = Math.max(range.hi, x);
+        }
+        if (sum > 1 + 1e-6 || range.lo < 0) range.convex = false;
+      }
+    }
+    return range;
   }
 
   // Influences and names as GLTFLoader sets them (mesh.updateMorphTargets
@@ -223,14 +258,17 @@ export class DMCMeshMorphCompression {
   // GLTFLoader.parse (parser.getDependency) keep null bounds, which three.js
   // computes itself on first use.
   afterRoot(result) {
-    if (!this._decoded.size) return null;
+    if (!this._boxes.size) return null;
     const t0 = performance.now();
     for (const scene of result.scenes || [result.scene]) {
       if (!scene) continue;
       scene.updateMatrixWorld(true);
       scene.traverse((o) => {
-        if (!o.isSkinnedMesh || !o.skeleton || !this._decoded.has(o.geometry)) return;
-        computeSkinnedMorphBounds(o);
+        const boxes = this._boxes.get(o.geometry);
+        if (!o.isSkinnedMesh || !o.skeleton || !boxes) return;
+        const b = boundsOfBoxes(boxes, blendedSkinMatrices(o));
+        o.boundingBox = b.box;
+        o.boundingSphere = b.sphere;
         ++this.skinnedBounds.meshes;
       });
     }
@@ -239,48 +277,76 @@ export class DMCMeshMorphCompression {
   }
 }
 
-// The skinned mesh's own box and sphere (three.js's SkinnedMesh bounds, in
-// the mesh's space after skinning) of the base and of base + target k at
-// full weight, for every k, in the skeleton's current pose. Two passes over
-// the points (box, then the sphere about its centre), none stored: a long
-// skinned animation has (T + 1) V of them.
-function computeSkinnedMorphBounds(mesh) {
-  const g = mesh.geometry;
-  const base = floatsOf(g.attributes.position);
-  const targets = (g.morphAttributes.position || []).map((a) => floatsOf(a));
-  const blend = blendedSkinMatrices(mesh);
-  const V = base.length / 3;
-  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
-  const q = new Float64Array(3);
-  for (let v = 0; v < V; ++v)
-    for (let k = -1; k < targets.length; ++k) {
-      skinPoint(blend, v, base, k < 0 ? null : targets[k], q);
-      for (let a = 0; a < 3; ++a) {
-        if (q[a] < lo[a]) lo[a] = q[a];
-        if (q[a] > hi[a]) hi[a] = q[a];
+// Per vertex, the range of its position over the weights (see the top of
+// the file): [lo x, y, z, hi x, y, z] each, target-major displacements.
+function vertexBoxes(base, displacements, T, range) {
+  const n = base.length, out = new Float64Array(2 * n);
+  for (let i = 0; i < n; ++i) {
+    let lo = 0, hi = 0;
+    for (let k = 0, o = i; k < T; ++k, o += n) {
+      const x = displacements[o];
+      if (range.convex) {
+        if (x < lo) lo = x;
+        if (x > hi) hi = x;
+      } else {
+        lo += Math.min(range.lo * x, range.hi * x);
+        hi += Math.max(range.lo * x, range.hi * x);
       }
     }
-  mesh.boundingBox = new Box3();
-  mesh.boundingSphere = new Sphere();
-  if (V === 0) return;
-  mesh.boundingBox.set(new Vector3(...lo), new Vector3(...hi));
-  const c = mesh.boundingBox.getCenter(new Vector3());
-  let r2 = 0;
-  for (let v = 0; v < V; ++v)
-    for (let k = -1; k < targets.length; ++k) {
-      skinPoint(blend, v, base, k < 0 ? null : targets[k], q);
-      r2 = Math.max(r2, (q[0] - c.x) ** 2 + (q[1] - c.y) ** 2 + (q[2] - c.z) ** 2);
-    }
-  mesh.boundingSphere.set(c, Math.sqrt(r2));
+    const v = (i / 3) | 0, a = i - 3 * v;
+    out[6 * v + a] = base[i] + lo;
+    out[6 * v + 3 + a] = base[i] + hi;
+  }
+  return out;
 }
 
-// Vertex v of base (+ target d) through its blended skin matrix, into q.
-function skinPoint(blend, v, base, d, q) {
-  const i = 3 * v, m = 12 * v;
-  const x = base[i] + (d ? d[i] : 0), y = base[i + 1] + (d ? d[i + 1] : 0), z = base[i + 2] + (d ? d[i + 2] : 0);
-  q[0] = blend[m] * x + blend[m + 3] * y + blend[m + 6] * z + blend[m + 9];
-  q[1] = blend[m + 1] * x + blend[m + 4] * y + blend[m + 7] * z + blend[m + 10];
-  q[2] = blend[m + 2] * x + blend[m + 5] * y + blend[m + 8] * z + blend[m + 11];
+// Box and sphere of the vertex ranges, each through its blended skin matrix
+// when |blend| is given (an affine map of a box lies in the box about the
+// mapped centre with half-extents |M| e). Two passes: box, then the sphere
+// about its centre through each range's farthest corner.
+function boundsOfBoxes(boxes, blend) {
+  const V = boxes.length / 6;
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  const c = new Float64Array(3), e = new Float64Array(3);
+  for (let v = 0; v < V; ++v) {
+    mappedRange(boxes, v, blend, c, e);
+    for (let a = 0; a < 3; ++a) {
+      lo[a] = Math.min(lo[a], c[a] - e[a]);
+      hi[a] = Math.max(hi[a], c[a] + e[a]);
+    }
+  }
+  const box = new Box3(), sphere = new Sphere();
+  if (V === 0) return { box, sphere };
+  box.set(new Vector3(...lo), new Vector3(...hi));
+  const centre = box.getCenter(new Vector3());
+  let r2 = 0;
+  for (let v = 0; v < V; ++v) {
+    mappedRange(boxes, v, blend, c, e);
+    r2 = Math.max(r2, (Math.abs(c[0] - centre.x) + e[0]) ** 2 + (Math.abs(c[1] - centre.y) + e[1]) ** 2 + (Math.abs(c[2] - centre.z) + e[2]) ** 2);
+  }
+  sphere.set(centre, Math.sqrt(r2));
+  return { box, sphere };
+}
+
+// Centre c and half-extents e of vertex v's range, mapped by its skin matrix.
+function mappedRange(boxes, v, blend, c, e) {
+  const o = 6 * v;
+  const x = (boxes[o] + boxes[o + 3]) / 2, y = (boxes[o + 1] + boxes[o + 4]) / 2, z = (boxes[o + 2] + boxes[o + 5]) / 2;
+  const ex = (boxes[o + 3] - boxes[o]) / 2, ey = (boxes[o + 4] - boxes[o + 1]) / 2, ez = (boxes[o + 5] - boxes[o + 2]) / 2;
+  if (!blend) {
+    c[0] = x; c[1] = y; c[2] = z; e[0] = ex; e[1] = ey; e[2] = ez;
+    return;
+  }
+  const m = 12 * v;
+  for (let r = 0; r < 3; ++r) {
+    c[r] = blend[m + r] * x + blend[m + 3 + r] * y + blend[m + 6 + r] * z + blend[m + 9 + r];
+    e[r] = Math.abs(blend[m + r]) * ex + Math.abs(blend[m + 3 + r]) * ey + Math.abs(blend[m + 6 + r]) * ez;
+  }
+}
+
+function setBounds(geometry, { box, sphere }) {
+  geometry.boundingBox = box;
+  geometry.boundingSphere = sphere;
 }
 
 // Per vertex, the weighted sum of its bones' transforms (boneTransforms),
@@ -312,41 +378,6 @@ function boneTransforms(mesh) {
     const e = t.elements;
     return [e[0], e[1], e[2], e[4], e[5], e[6], e[8], e[9], e[10], e[12], e[13], e[14]];
   });
-}
-
-// Bounds of the base and of every frame base + target k, hence of any blend
-// with non-negative weights summing to at most 1 (three.js's own
-// computeBoundingBox accumulates the targets' boxes and grows with T).
-function computeMorphBounds(geometry, base, displacements, T) {
-  const V = base.length / 3;
-  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
-  for (let k = -1; k < T; ++k) {
-    const o = k * V * 3;
-    for (let i = 0; i < 3 * V; i += 3)
-      for (let a = 0; a < 3; ++a) {
-        const x = base[i + a] + (k >= 0 ? displacements[o + i + a] : 0);
-        if (x < lo[a]) lo[a] = x;
-        if (x > hi[a]) hi[a] = x;
-      }
-  }
-  if (!geometry.boundingBox) geometry.boundingBox = new Box3();
-  if (V === 0) { geometry.boundingBox.makeEmpty(); lo.fill(0); hi.fill(0); }
-  else geometry.boundingBox.set(new Vector3(...lo), new Vector3(...hi));
-  const c = [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2];
-  let r2 = 0;
-  for (let k = -1; k < T; ++k) {
-    const o = k * V * 3;
-    for (let i = 0; i < 3 * V; i += 3) {
-      let d2 = 0;
-      for (let a = 0; a < 3; ++a) {
-        const d = base[i + a] + (k >= 0 ? displacements[o + i + a] : 0) - c[a];
-        d2 += d * d;
-      }
-      if (d2 > r2) r2 = d2;
-    }
-  }
-  if (!geometry.boundingSphere) geometry.boundingSphere = new Sphere();
-  geometry.boundingSphere.set(new Vector3(...c), Math.sqrt(r2));
 }
 
 function targetNames(meshDef) {

@@ -164,27 +164,46 @@ async function externalBytes(json, path) {
 }
 
 // Whether the bounds of each mesh with decoded targets (a SkinnedMesh's own,
-// else its geometry's) hold the base and every target at full weight, as
-// three.js's getVertexPosition places them (morphs, then skinning).
+// else its geometry's) hold its vertices, as three.js's getVertexPosition
+// places them (morphs, then skinning, the skeleton in the pose the file
+// loads in), in every pose of its weights: each target at full weight, the
+// weights at every key of every clip, and for a mesh no clip drives (its
+// weights are the application's) all at 1 and three random sets.
 function boundsReport(gltf) {
   const out = [];
   const p = new THREE.Vector3();
-  gltf.scene.traverse((o) => {
-    if (!o.isMesh || !o.geometry.userData.dmc || !o.geometry.morphAttributes.position) return;
+  const meshes = [];
+  gltf.scene.traverse((o) => { if (o.isMesh && o.geometry.userData.dmc && o.geometry.morphAttributes.position) meshes.push(o); });
+  const poses = new Map(meshes.map((o) => [o, oneHotPoses(o.morphTargetInfluences.length)]));
+  const driven = drivenMeshes(gltf.parser.json);
+  const saved = new Map(meshes.map((o) => [o, o.morphTargetInfluences.slice()]));
+  for (const { clip, times } of weightClips(gltf)) {
+    const mixer = new THREE.AnimationMixer(gltf.scene);
+    mixer.clipAction(clip).play();
+    for (const t of times) {
+      mixer.setTime(t);
+      for (const o of meshes) poses.get(o).push(o.morphTargetInfluences.slice());
+    }
+    mixer.stopAllAction();
+    mixer.uncacheRoot(gltf.scene);
+  }
+  let seed = 12345;
+  const random = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
+  for (const o of meshes) {
     const a = gltf.parser.associations.get(o) || {};
+    const T = o.morphTargetInfluences.length;
+    if (!driven.has(a.meshes)) poses.get(o).push(new Array(T).fill(1), ...[0, 1, 2].map(() => Array.from({ length: T }, random)));
     const box = o.isSkinnedMesh ? o.boundingBox : o.geometry.boundingBox;
     const sphere = o.isSkinnedMesh ? o.boundingSphere : o.geometry.boundingSphere;
-    const entry = { key: a.meshes + '/' + (a.primitives || 0), skinned: !!o.isSkinnedMesh, hasBounds: !!(box && sphere),
-      checked: 0, outside: 0, worst: 0 };
+    const entry = { key: a.meshes + '/' + (a.primitives || 0), skinned: !!o.isSkinnedMesh, driven: driven.has(a.meshes),
+      hasBounds: !!(box && sphere), poses: poses.get(o).length, checked: 0, outside: 0, worst: 0 };
     out.push(entry);
-    if (!entry.hasBounds) return;
-    const inf = o.morphTargetInfluences, saved = inf.slice();
-    const V = o.geometry.attributes.position.count, T = inf.length;
-    const step = Math.max(1, Math.ceil((V * (T + 1)) / 400000));
+    if (!entry.hasBounds) continue;
+    const V = o.geometry.attributes.position.count;
+    const step = Math.max(1, Math.ceil((V * entry.poses) / 400000));
     const eps = 1e-5 * Math.max(1e-9, box.min.distanceTo(box.max));
-    for (let k = -1; k < T; ++k) {
-      inf.fill(0);
-      if (k >= 0) inf[k] = 1;
+    for (const pose of poses.get(o)) {
+      for (let i = 0; i < T; ++i) o.morphTargetInfluences[i] = pose[i];
       for (let v = 0; v < V; v += step) {
         o.getVertexPosition(v, p);
         ++entry.checked;
@@ -193,8 +212,34 @@ function boundsReport(gltf) {
         if (d > eps) { ++entry.outside; entry.worst = Math.max(entry.worst, d); }
       }
     }
-    for (let i = 0; i < T; ++i) inf[i] = saved[i];
-  });
+  }
+  for (const [o, w] of saved) for (let i = 0; i < w.length; ++i) o.morphTargetInfluences[i] = w[i];
+  return out;
+}
+
+function oneHotPoses(T) {
+  return Array.from({ length: T + 1 }, (_, k) => Array.from({ length: T }, (_, i) => (i === k - 1 ? 1 : 0)));
+}
+
+// glTF mesh indices whose weights some clip animates.
+function drivenMeshes(json) {
+  const out = new Set();
+  for (const a of json.animations || [])
+    for (const ch of a.channels || [])
+      if (ch.target && ch.target.path === 'weights' && json.nodes[ch.target.node] && json.nodes[ch.target.node].mesh !== undefined)
+        out.add(json.nodes[ch.target.node].mesh);
+  return out;
+}
+
+// Each clip's weight tracks alone (the joints stay put) and their key times.
+function weightClips(gltf) {
+  const out = [];
+  for (const clip of gltf.animations) {
+    const tracks = clip.tracks.filter((t) => t.name.endsWith('.morphTargetInfluences'));
+    if (!tracks.length) continue;
+    const times = [...new Set(tracks.flatMap((t) => [...t.times]))].sort((x, y) => x - y);
+    out.push({ clip: new THREE.AnimationClip(clip.name, clip.duration, tracks), times });
+  }
   return out;
 }
 

@@ -6,7 +6,9 @@
 //    the native decode bit for bit (SHA-256),
 //  - V, F, T match `dmc info`, the KG error matches `dmc compare`,
 //  - the bounds of every mesh with decoded targets (a SkinnedMesh's own)
-//    hold the base and every target in the pose the file loads in,
+//    hold its vertices in every pose of its weights (each target at full
+//    weight, every clip key, any weights in [0, 1] where no clip drives it),
+//    the skeleton in the pose the file loads in,
 //  - the canvas is not blank and a later frame differs from frame 0 in
 //    pixels, the camera on the meshes with targets (without a clip, frame k
 //    is target k at full weight, set from code).
@@ -206,8 +208,9 @@ for (const c of browserCases) {
       const skinned = bounds.filter((b) => b.skinned).length;
       if (c.skinned) assert.ok(skinned > 0, 'a skinned mesh with targets');
       assert.equal(s.skinnedBounds.meshes, skinned, 'skinned bounds computed by the plugin');
-      console.log(`# ${c.name}: bounds of ${bounds.length} mesh(es) (${skinned} skinned, in ${s.skinnedBounds.ms.toFixed(1)} ms) hold ` +
-        `${bounds.reduce((a, b) => a + b.checked, 0)} positions of the base and every full-weight target`);
+      console.log(`# ${c.name}: bounds of ${bounds.length} mesh(es) (${skinned} skinned, in ${s.skinnedBounds.ms.toFixed(1)} ms; ` +
+        `${bounds.filter((b) => !b.driven).length} driven by no clip) hold ${bounds.reduce((a, b) => a + b.checked, 0)} positions ` +
+        `in ${bounds.reduce((a, b) => a + b.poses, 0)} poses (full-weight targets, clip keys, code-set weights)`);
 
       // KG error of the page against dmc compare.
       const cmp = nativeKG(c);
