@@ -32,8 +32,8 @@ void append(std::vector<uint8_t>& bin, const void* data, size_t n) {
   bin.insert(bin.end(), p, p + n);
 }
 
-// Pads |bin|, sets buffers[0] and writes JSON and BIN chunks.
-void write_glb_file(const std::string& path, Json& j, std::vector<uint8_t>& bin) {
+// Pads |bin|, sets buffers[0] and writes JSON and BIN chunks; returns the file size.
+size_t write_glb_file(const std::string& path, Json& j, std::vector<uint8_t>& bin) {
   while (bin.size() % 4) bin.push_back(0);
   j["buffers"] = Json::array({{{"byteLength", bin.size()}}});
   std::string text = j.dump();
@@ -49,6 +49,7 @@ void write_glb_file(const std::string& path, Json& j, std::vector<uint8_t>& bin)
   u32(uint32_t(bin.size()));
   u32(0x004E4942);
   out.write(reinterpret_cast<const char*>(bin.data()), std::streamsize(bin.size()));
+  return 12 + 8 + text.size() + 8 + bin.size();
 }
 
 void write_glb(const std::string& path, const std::string& name, const Mesh& mesh, int frames,
@@ -519,7 +520,7 @@ void write_skinned_face(const std::string& path) {
   j["animations"] = face_animation(b);
   j["accessors"] = b.accessors;
   j["bufferViews"] = b.views;
-  write_glb_file(path, j, b.bin);
+  size_t bytes = write_glb_file(path, j, b.bin);
   auto peak = [](const std::vector<float>& d) {
     float m = 0;
     for (size_t i = 0; i < d.size(); i += 3) m = std::max(m, std::sqrt(d[i] * d[i] + d[i + 1] * d[i + 1] + d[i + 2] * d[i + 2]));
@@ -527,7 +528,7 @@ void write_skinned_face(const std::string& path) {
   };
   std::printf("%s: face %zu + %zu vertices, body %zu, %d targets (largest jaw %.4f, nose %.5f), %zu bytes\n", path.c_str(),
               head.mesh.rest.size() / 3, eyes.mesh.rest.size() / 3, body.mesh.rest.size() / 3, kFaceTargetCount,
-              peak(head.targets[0]), peak(head.targets[6]), 20 + j.dump().size() + 8 + b.bin.size());
+              peak(head.targets[0]), peak(head.targets[6]), bytes);
 }
 
 }  // namespace
