@@ -319,6 +319,58 @@ TEST(WholeFile, GltfSizeCountsExternalFiles) {
   }
 }
 
+// Sampler values at every input key time, |components| per key.
+std::vector<float> sampled(const gltf::Document& d, const Json& sampler, int components, size_t keys) {
+  std::vector<float> out;
+  EXPECT_TRUE(gltf::read_floats(d, sampler["output"].get<int>(), components, &out).ok);
+  const size_t per_key = out.size() / std::max<size_t>(1, d.json["accessors"][sampler["input"].get<size_t>()]["count"].get<size_t>());
+  std::vector<float> all;
+  for (size_t k = 0; k < keys; ++k)  // a one-key track holds at every time
+    for (size_t i = 0; i < per_key; ++i) all.push_back(out[(out.size() == per_key ? 0 : k * per_key) + i]);
+  return all;
+}
+
+// Animation data is made smaller within stated precision: rotations and
+// weights within 2^-12 of full scale, other values within 2^-16 of
+// themselves, every key time kept, constant tracks reduced to one key.
+TEST(WholeFile, AnimationsCompactedWithinTheirPrecision) {
+  for (const std::string& in : {sample("skinned-face.glb"), realworld("robot-expressive.glb")}) {
+    if (!test::file_exists(in)) {
+      std::printf("%s not present; skipping it\n", in.c_str());
+      continue;
+    }
+    TempDir dir;
+    gltf::EncodeReport report;
+    ASSERT_TRUE(encode_to(in, dir.file("out.glb"), gltf::FileOptions(), &report).ok);
+    gltf::Document orig, out;
+    ASSERT_TRUE(gltf::load_document(in, &orig).ok);
+    ASSERT_TRUE(gltf::load_document(dir.file("out.glb"), &out).ok);
+    ASSERT_EQ(orig.json["animations"].size(), out.json["animations"].size());
+    size_t tracks = 0, one_key = 0;
+    for (size_t a = 0; a < orig.json["animations"].size(); ++a)
+      for (const Json& ch : orig.json["animations"][a]["channels"]) {
+        const std::string path = ch["target"]["path"];
+        const int comps = path == "rotation" ? 4 : path == "weights" ? 1 : 3;
+        const Json& so = orig.json["animations"][a]["samplers"][ch["sampler"].get<size_t>()];
+        const Json& sc = out.json["animations"][a]["samplers"][ch["sampler"].get<size_t>()];
+        std::vector<float> times;
+        ASSERT_TRUE(gltf::read_floats(orig, so["input"].get<int>(), 1, &times).ok);
+        std::vector<float> want = sampled(orig, so, comps, times.size()), got = sampled(out, sc, comps, times.size());
+        ASSERT_EQ(want.size(), got.size()) << in << " " << path;
+        for (size_t i = 0; i < want.size(); ++i) {
+          double tol = path == "rotation" || path == "weights" ? 1.0 / 4096 : std::ldexp(std::fabs(want[i]), -16);
+          ASSERT_LE(std::fabs(double(want[i]) - got[i]), tol + 1e-7) << in << " " << path << " value " << i;
+        }
+        size_t keys = out.json["accessors"][sc["input"].get<size_t>()]["count"].get<size_t>();
+        EXPECT_TRUE(keys == times.size() || keys == 1);
+        one_key += keys == 1 && times.size() > 1;
+        ++tracks;
+      }
+    EXPECT_GT(tracks, 0u) << in;
+    if (in.find("robot") != std::string::npos) EXPECT_GT(one_key, 0u);
+  }
+}
+
 std::string gltfpack() {
   std::string p = std::string(DMC_SAMPLES_DIR) + "/../viewer-sample/node_modules/.bin/gltfpack";
   return test::file_exists(p) ? p : std::string();

@@ -454,19 +454,31 @@ double diagonal(const std::vector<float>& p) {
 
 // What the encoder guarantees for each target. Blendshapes are coded as
 // displacements, so their bound is on the displacement: a share of the
-// target's own extent, and with --max-error what the Draco base leaves of
-// D. Frame sequences are coded against the decoded base, so the bound is
-// on the frame itself.
+// target's own extent (so that a small target keeps its shape), and no more
+// than |geometry_error|, the error the static geometry itself is given (so
+// that a large target is as precise as what it moves); with --max-error,
+// what the Draco base leaves of D. Frame sequences are coded against the
+// decoded base, so the bound is on the frame itself.
 std::vector<double> target_bounds(MorphKind kind, const std::vector<double>& extent, const FileOptions& o,
-                                  double base_error, double diag) {
+                                  double base_error, double geometry_error, double diag) {
   const double floor = 1e-6 * std::max(diag, 1e-30);
   std::vector<double> b(extent.size(), std::numeric_limits<double>::infinity());
+  const bool shapes = kind == MorphKind::kBlendshapes;
   for (size_t t = 0; t < b.size(); ++t) {
-    if (kind == MorphKind::kBlendshapes && o.target_error_pct > 0) b[t] = o.target_error_pct / 100 * extent[t];
-    if (o.max_error > 0) b[t] = std::min(b[t], kind == MorphKind::kBlendshapes ? o.max_error - base_error : o.max_error);
+    if (shapes && o.target_error_pct > 0) b[t] = o.target_error_pct / 100 * extent[t];
+    if (shapes && o.max_error <= 0 && geometry_error > 0) b[t] = std::min(b[t], geometry_error);
+    if (o.max_error > 0) b[t] = std::min(b[t], shapes ? o.max_error - base_error : o.max_error);
     b[t] = std::max(b[t], floor);
   }
   return b;
+}
+
+// The largest error static geometry gets at the KG target: its position
+// step (static_bits) moves a vertex by at most step sqrt(3) / 2.
+double static_geometry_error(const BaseMesh& base, const FileOptions& o) {
+  double pct = o.codec.mode == RateMode::kErrorTarget ? o.codec.error_pct : 0.05;
+  double step = position_range(base) / (std::exp2(static_bits(base, pct)) - 1);
+  return step * std::sqrt(3.0) / 2;
 }
 
 bool bounded_mode(MorphKind kind, const FileOptions& o) {
@@ -795,7 +807,8 @@ Status encode_primitive(Job& job, int m, int p) {
   EncodeOptions final_options = o.codec;
   final_options.progress = job.progress_in(share, plan ? 0.5 : 0.0, 1.0);
   if (bounded) {
-    rep.target_bound = target_bounds(rep.kind, rep.target_extent, o, rep.base_max_error, diagonal(mp.base));
+    rep.target_bound = target_bounds(rep.kind, rep.target_extent, o, rep.base_max_error,
+                                     static_geometry_error(base, o), diagonal(mp.base));
     final_options.mode = RateMode::kMaxError;
     final_options.max_error = rep.target_bound;
     if (rep.kind == MorphKind::kBlendshapes) {
