@@ -459,6 +459,24 @@ Json file_breakdown(const gltf::Document& doc, const std::vector<gltf::StreamRef
   return j;
 }
 
+// What the encoder chose for each primitive's attribute: trajectory PCA
+// over all its targets (in one stream, or chunks of consecutive targets),
+// or one stream per target.
+Json representations(const Json& streams) {
+  Json out = Json::array();
+  for (const Json& s : streams) {
+    if (s["chunk"].get<unsigned>() == 0)
+      out.push_back({{"mesh", s["mesh"]}, {"primitive", s["primitive"]}, {"semantic", s["semantic"]},
+                     {"streams", 0}, {"targets", 0}, {"representation", "pca"}});
+    Json& r = out.back();
+    r["streams"] = r["streams"].get<unsigned>() + 1;
+    r["targets"] = r["targets"].get<unsigned>() + s["frames"].get<unsigned>() - 1;
+  }
+  for (Json& r : out)
+    if (r["streams"].get<unsigned>() > 1 && r["streams"] == r["targets"]) r["representation"] = "per-target";
+  return out;
+}
+
 int run_info(const InfoArgs& a) {
   gltf::Document doc;
   Status st = gltf::load_document(a.file, &doc);
@@ -489,8 +507,10 @@ int run_info(const InfoArgs& a) {
                     {"stream_bytes", s.size}, {"section_bytes", sec}});
   }
   Json parts = file_breakdown(doc, streams, list);
+  Json reps = representations(list);
   if (a.json) {
-    Json j = {{"file_bytes", doc.file_bytes}, {"file_sections", parts}, {"primitives", list}};
+    Json j = {{"file_bytes", doc.file_bytes}, {"file_sections", parts}, {"primitives", list},
+              {"representations", reps}};
     std::printf("%s\n", j.dump().c_str());
     return 0;
   }
@@ -504,6 +524,13 @@ int run_info(const InfoArgs& a) {
               (unsigned long long)ds["residuals"].get<uint64_t>(), (unsigned long long)ds["header"].get<uint64_t>());
   if (parts.contains("other")) std::printf(", other binary and GLB framing %llu", (unsigned long long)parts["other"].get<uint64_t>());
   std::printf("\n");
+  for (const Json& r : reps)
+    std::printf("mesh %d primitive %d %s: %u targets, %s\n", r["mesh"].get<int>(), r["primitive"].get<int>(),
+                r["semantic"].get<std::string>().c_str(), r["targets"].get<unsigned>(),
+                r["representation"] == "per-target" ? "one stream per target"
+                : r["streams"].get<unsigned>() == 1 ? "trajectory PCA, one stream"
+                                                    : ("trajectory PCA in " + std::to_string(r["streams"].get<unsigned>()) +
+                                                       " chunks").c_str());
   for (const Json& p : list) {
     const Json& sec = p["section_bytes"];
     std::printf("mesh %d primitive %d %s: V=%u F=%u N=%u k=%.2f %s/%s, %llu bytes: header %llu, "

@@ -603,16 +603,25 @@ Status encode_bounded(const MorphPrimitive& mp, const EncodeOptions& codec, cons
     *representation = "pca";
   }
   if (!try_each) return Status::Ok();
-  std::vector<std::vector<uint8_t>> s2;
-  EncodeStats st2;
-  std::vector<float> d2;
-  Status st = encode_attribute(mp, codec, each, &s2, &st2, &d2);
-  if (!st.ok) return st;
-  if (!try_pca || st2.stream_bytes < stats->stream_bytes) {
-    *streams = std::move(s2);
-    *stats = st2;
-    *decoded = std::move(d2);
-    *representation = "per-target";
+  // Streams of one target repeat the traversal's gate flags each: the fixed
+  // traversal (S0, no flags) is tried beside the chosen strategy.
+  bool have = try_pca;
+  for (uint8_t strategy : {codec.strategy, uint8_t(0)}) {
+    if (strategy == 0 && codec.strategy == 0 && have && *representation == "per-target") break;
+    EncodeOptions co = codec;
+    co.strategy = strategy;
+    std::vector<std::vector<uint8_t>> s2;
+    EncodeStats st2;
+    std::vector<float> d2;
+    Status st = encode_attribute(mp, co, each, &s2, &st2, &d2);
+    if (!st.ok) return st;
+    if (!have || st2.stream_bytes < stats->stream_bytes) {
+      *streams = std::move(s2);
+      *stats = st2;
+      *decoded = std::move(d2);
+      *representation = "per-target";
+      have = true;
+    }
   }
   return Status::Ok();
 }
