@@ -22,12 +22,32 @@ float round_mantissa(float f) {
   return float(std::ldexp(std::nearbyint(std::ldexp(m, 16)), e - 16));
 }
 
-template <typename T>
-int add_view_of(Document* doc, const std::vector<T>& values) {
-  std::vector<uint8_t> bytes(values.size() * sizeof(T));
-  std::memcpy(bytes.data(), values.data(), bytes.size());
-  return add_buffer_view(doc, bytes);
-}
+// The rewritten sampler data of a document, packed into one bufferView (a
+// view per track would cost more JSON than a short track has data).
+struct Pack {
+  std::vector<uint8_t> bytes;
+  std::vector<std::pair<size_t, size_t>> placed;  // accessor, byteOffset
+  std::map<uint32_t, size_t> one_key_inputs;      // time's bits -> accessor
+
+  template <typename T>
+  void add(size_t accessor, const std::vector<T>& values) {
+    while (bytes.size() % 4) bytes.push_back(0);
+    placed.emplace_back(accessor, bytes.size());
+    const uint8_t* p = reinterpret_cast<const uint8_t*>(values.data());
+    bytes.insert(bytes.end(), p, p + values.size() * sizeof(T));
+  }
+
+  void write(Document* doc) {
+    if (placed.empty()) return;
+    const int view = add_buffer_view(doc, bytes);
+    for (auto [a, offset] : placed) {
+      Json& acc = doc->json["accessors"][a];
+      acc["bufferView"] = view;
+      if (offset) acc["byteOffset"] = offset;
+      else acc.erase("byteOffset");
+    }
+  }
+};
 
 // A plain float accessor with data, read as floats; false otherwise.
 bool plain_floats(const Document& doc, int index, int components, std::vector<float>* out) {
@@ -72,7 +92,7 @@ std::vector<Track> tracks_of(Json& anim) {
 }
 
 void compact_track(Document* doc, Json& sampler, const std::string& path, const std::map<int64_t, int>& uses,
-                   AnimationReport* r) {
+                   Pack* pack, AnimationReport* r) {
   if (!sampler.is_object() || sampler.value("interpolation", "LINEAR") == "CUBICSPLINE") return;
   int64_t in = sampler.value("input", int64_t(-1)), out = sampler.value("output", int64_t(-1));
   auto u = uses.find(out);
@@ -114,10 +134,16 @@ void compact_track(Document* doc, Json& sampler, const std::string& path, const 
     // One key holds the whole track: the same pose at every time.
     values.resize(per_key);
     if (!q.empty()) q.resize(per_key);
-    Json key = {{"bufferView", add_view_of(doc, std::vector<float>{times[0]})}, {"componentType", 5126},
-                {"count", 1}, {"type", "SCALAR"}, {"min", {times[0]}}, {"max", {times[0]}}};
-    accessors.push_back(key);
-    sampler["input"] = accessors.size() - 1;
+    uint32_t bits;
+    std::memcpy(&bits, &times[0], 4);
+    auto known = pack->one_key_inputs.find(bits);
+    if (known == pack->one_key_inputs.end()) {
+      accessors.push_back(
+          {{"componentType", 5126}, {"count", 1}, {"type", "SCALAR"}, {"min", {times[0]}}, {"max", {times[0]}}});
+      known = pack->one_key_inputs.emplace(bits, accessors.size() - 1).first;
+      pack->add(known->second, std::vector<float>{times[0]});
+    }
+    sampler["input"] = known->second;
     ++r->constant_tracks;
   }
   Json& acc = accessors[size_t(out)];
@@ -126,13 +152,13 @@ void compact_track(Document* doc, Json& sampler, const std::string& path, const 
   acc.erase("max");
   acc["count"] = values.size() / size_t(comps);
   if (!q.empty()) {
-    acc["bufferView"] = add_view_of(doc, q);
+    pack->add(size_t(out), q);
     acc["componentType"] = unsigned_ints ? 5123 : 5122;
     acc["normalized"] = true;
     r->bytes_after += q.size() * 2;
     ++r->integer_tracks;
   } else {
-    acc["bufferView"] = add_view_of(doc, values);
+    pack->add(size_t(out), values);
     r->bytes_after += values.size() * 4;
     ++r->rounded_tracks;
   }
@@ -144,8 +170,10 @@ void compact_animations(Document* doc, AnimationReport* report) {
   std::map<int64_t, int> uses;
   for_each_accessor_ref(doc->json, [&](Json& ref) { ++uses[ref.get<int64_t>()]; });
   if (!doc->json.contains("animations") || !doc->json["animations"].is_array()) return;
+  Pack pack;
   for (Json& anim : doc->json["animations"])
-    for (const Track& t : tracks_of(anim)) compact_track(doc, *t.sampler, t.path, uses, report);
+    for (const Track& t : tracks_of(anim)) compact_track(doc, *t.sampler, t.path, uses, &pack, report);
+  pack.write(doc);
 }
 
 }  // namespace gltf

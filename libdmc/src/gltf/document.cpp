@@ -646,6 +646,19 @@ Status compact_buffers(Document* doc) {
   return Status::Ok();
 }
 
+// The double with the fewest significant digits that is the same float32
+// as |d|, for a |d| that is a float32 value (others are returned as they are).
+double shortest_float(double d) {
+  const float f = float(d);
+  if (double(f) != d || !std::isnormal(f)) return d;
+  char text[32];
+  for (int digits = 1; digits <= 9; ++digits) {
+    std::snprintf(text, sizeof text, "%.*g", digits, d);
+    if (std::strtof(text, nullptr) == f) return std::strtod(text, nullptr);
+  }
+  return d;
+}
+
 Status serialise_document(const Document& doc, bool glb, std::vector<uint8_t>* out) {
   Json root = doc.json;
   std::vector<uint8_t> bin;
@@ -685,13 +698,16 @@ Status serialise_document(const Document& doc, bool glb, std::vector<uint8_t>* o
       drop_extension_if_unused(&root, name);
     }
   }
-  // Integral numbers as integers ("0" rather than "0.0"): the same JSON
-  // numbers, fewer bytes.
+  // Integral numbers as integers ("0" rather than "0.0"), and float32
+  // values with the shortest digits that give the same float ("2.2" rather
+  // than "2.200000047683716"): the same numbers to a glTF reader, which
+  // reads them as float32, in fewer bytes.
   std::function<void(Json&)> integral = [&](Json& j) {
     if (j.is_number_float()) {
       double d = j.get<double>();
       if (std::isfinite(d) && d == std::floor(d) && std::fabs(d) < 9007199254740992.0 && !(d == 0 && std::signbit(d)))
         j = int64_t(d);
+      else if (std::isfinite(d)) j = shortest_float(d);
     } else if (j.is_structured()) {
       for (Json& e : j) integral(e);
     }
