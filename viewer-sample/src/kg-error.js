@@ -1,12 +1,14 @@
 // kg-error.js - the KG error of a decoded morph animation against its original,
 // as `dmc compare` computes it (libdmc/src/gltf/compare.cpp):
 //   KG = 100 * ||B - B'|| / ||B - B~||
-// Frobenius norms over all frames including the base, in world space, B~ the
+// Frobenius norms over all frames including the base, in each original
+// primitive's POSITION units (the decoded one mapped there through both
+// files' rest-pose placements, which viewer.js passes as its matrix), B~ the
 // per-frame per-axis means. When the vertex order differs (Draco reorders,
 // splits and drops vertices) each decoded vertex is matched to the original
 // vertex with the nearest trajectory.
 
-// Frames of one primitive, F x V x 3 (frame 0 the base), world space.
+// Frames of one primitive, F x V x 3 (frame 0 the base), mapped by |matrix|.
 // base: Float32Array V*3; targets: array of T Float32Array V*3 displacements;
 // matrix: column-major 4x4 (Matrix4.elements) or null.
 export function makeFrames(base, targets, matrix, triangles) {

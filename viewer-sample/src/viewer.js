@@ -138,6 +138,7 @@ async function parseGLB(bytes, name, path = '') {
   const loadMs = performance.now() - t0;
   // Before any clip moves a joint: the bounds are for the pose the file loads in.
   const bounds = params.get('checkBounds') === '1' ? boundsReport(gltf) : null;
+  const rest = restPlacements(gltf);
   const plugin = gltf.parser.plugins[EXT];
   // The clip to play: ?clip=N, else the first that animates morph weights.
   const morphClip = gltf.animations.find((c) => c.tracks.some((t) => t.name.endsWith('.morphTargetInfluences')));
@@ -150,7 +151,7 @@ async function parseGLB(bytes, name, path = '') {
     mixer.clipAction(clip).play();
   }
   const external = path ? await externalBytes(gltf.parser.json, path) : 0;
-  return { gltf, scene, mixer, clip, bytes: bytes.byteLength + external, name, loadMs, plugin, bounds };
+  return { gltf, scene, mixer, clip, bytes: bytes.byteLength + external, name, loadMs, plugin, bounds, rest };
 }
 
 // A .gltf's size is its JSON and the buffers and images it names.
@@ -257,7 +258,8 @@ function morphPrimitives(entry) {
   return out;
 }
 
-function framesOf(object) {
+// |matrix|: column-major 4x4 into the space of the comparison, or null.
+function framesOf(object, matrix) {
   const g = object.geometry;
   const pos = g.attributes.position;
   const base = new Float32Array(pos.count * 3);
@@ -270,7 +272,29 @@ function framesOf(object) {
     }
     return t;
   });
-  return makeFrames(base, targets, object.matrixWorld.elements, g.index ? g.index.array : null);
+  return makeFrames(base, targets, matrix, g.index ? g.index.array : null);
+}
+
+// Where a primitive's POSITION units go in the scene as loaded (before any
+// clip): its node's world matrix, or for a skinned mesh joint 0's world
+// matrix times its inverse bind matrix (viewers ignore a skinned mesh's node
+// transform), as dmc compare places primitives.
+function restPlacements(gltf) {
+  const out = new Map();
+  gltf.scene.updateMatrixWorld(true);
+  gltf.scene.traverse((o) => {
+    if (!o.isMesh) return;
+    const s = o.isSkinnedMesh && o.skeleton;
+    out.set(o, s && s.bones[0] ? new THREE.Matrix4().multiplyMatrices(s.bones[0].matrixWorld, s.boneInverses[0]) : o.matrixWorld.clone());
+  });
+  return out;
+}
+
+// The decoded primitive's units mapped into the original's (identity when
+// both are placed alike, so that a copy compares at zero).
+function toOriginalUnits(originalPlace, decodedPlace) {
+  if (!originalPlace || !decodedPlace || originalPlace.equals(decodedPlace)) return null;
+  return originalPlace.clone().invert().multiply(decodedPlace).elements;
 }
 
 function summary() {
@@ -340,17 +364,23 @@ function showStats() {
 }
 
 // Frame k: the k-th key time of the clip's morph weight tracks (of all its
-// tracks when it has none); without a clip, target k at full weight.
+// tracks when those have one key or none); without a clip, target k at full
+// weight.
 function frameTimesOf(entry) {
   if (!entry.clip) {
     let T = 0;
     entry.gltf.scene.traverse((o) => { if (o.morphTargetInfluences) T = Math.max(T, o.morphTargetInfluences.length); });
     return Array.from({ length: T + 1 }, (_, k) => k);
   }
-  const times = new Set([0]);
-  const morph = entry.clip.tracks.filter((t) => t.name.endsWith('.morphTargetInfluences'));
-  for (const track of morph.length ? morph : entry.clip.tracks) for (const t of track.times) times.add(Math.round(t * 1e6) / 1e6);
-  return [...times].sort((a, b) => a - b);
+  const keyTimes = (tracks) => {
+    const times = new Set([0]);
+    for (const track of tracks) for (const t of track.times) times.add(Math.round(t * 1e6) / 1e6);
+    return [...times].sort((a, b) => a - b);
+  };
+  // Weights held constant (one key: dmc collapses such tracks) while the
+  // joints move: the frames are the clip's other keys.
+  const morph = keyTimes(entry.clip.tracks.filter((t) => t.name.endsWith('.morphTargetInfluences')));
+  return morph.length > 1 ? morph : keyTimes(entry.clip.tracks);
 }
 
 // Fits the bounding sphere of |object| (of its meshes with morph targets
@@ -466,7 +496,8 @@ async function computeKG() {
     if (orig) pairs.push({ decodedObject: entry.object, originalObject: orig.object });
   });
   if (!pairs.length) throw new Error('no morph primitives to compare');
-  const frames = pairs.map((p) => [framesOf(p.originalObject), framesOf(p.decodedObject)]);
+  const frames = pairs.map((p) => [framesOf(p.originalObject, null),
+    framesOf(p.decodedObject, toOriginalUnits(state.original.rest.get(p.originalObject), state.decoded.rest.get(p.decodedObject)))]);
   const t0 = performance.now();
   let inWorker = true;
   const result = await kgInWorker(frames).catch(() => { inWorker = false; return kgError(frames); });
