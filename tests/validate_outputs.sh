@@ -30,10 +30,13 @@ for f in "$SAMPLES"/*.glb; do
   node "$HERE/web/validate.mjs" "$tmp/$b.decoded.glb" "$f"
 done
 if [ -d "$DATA/realworld" ]; then
-  for f in "$DATA"/realworld/*.glb; do
-    b=$(basename "$f" .glb)
+  for f in "$DATA"/realworld/*.glb "$DATA"/realworld/*/*.gltf; do
+    b=$(basename "$f"); b=${b%.*}
     check "$f" "$b.glb"
-    check "$f" "$b.all.glb" --draco-all --fallback
+    check "$f" "$b.static.glb" --keep-static --fallback
+    check "$f" "$b.max.glb" --max-error 0.001 --weight-bits 16
+    "$DMC" decode "$tmp/$b.glb" -o "$tmp/$b.decoded.glb"
+    node "$HERE/web/validate.mjs" "$tmp/$b.decoded.glb" "$f"
   done
   check "$DATA/horse-gallop.glb" horse-gallop.glb --error 0.138
 else

@@ -378,7 +378,16 @@ BaseMesh with_integer_weights(const BaseMesh& in, int bits) {
     std::stable_sort(row.begin(), row.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
     for (size_t i = 0; left > 0.5 && i < row.size(); ++i, left -= 1) *row[i].second += 1;
   }
+  // A weight that rounded to zero leaves its joint unused: the joint index
+  // goes to 0 too, as glTF-Validator expects of unused joints.
   for (VertexAttribute* a : sets) {
+    VertexAttribute* joints = nullptr;
+    for (VertexAttribute& j : out.attributes)
+      if (j.semantic == "JOINTS_" + a->semantic.substr(8) && j.components == a->components) joints = &j;
+    const VertexAttribute* before = in.find(a->semantic);
+    if (joints && before)
+      for (size_t i = 0; i < a->values.size(); ++i)
+        if (a->values[i] == 0 && before->values[i] != 0) joints->values[i] = 0;
     a->component_type = bits <= 8 ? 5121 : 5123;
     a->normalized = true;
   }
@@ -388,12 +397,12 @@ BaseMesh with_integer_weights(const BaseMesh& in, int bits) {
 }  // namespace
 
 Status encode_draco(const BaseMesh& original, const DracoSettings& s, DracoResult* out) {
-  const BaseMesh in = with_integer_weights(original, s.weight_bits);
   // Draco quantises over bounding boxes in float32: NaN, infinity or a box
   // wider than float's range crashes it.
-  for (const VertexAttribute& a : in.attributes)
+  for (const VertexAttribute& a : original.attributes)
     for (double v : a.values)
       if (!std::isfinite(v)) return Status::Error(a.semantic + " contains NaN or infinity");
+  const BaseMesh in = with_integer_weights(original, s.weight_bits);
   if (!(position_range(in) < 1e38)) return Status::Error("positions span more than Draco can quantise; use --base raw");
   BuiltMesh final_mesh;
   build(in, false, &final_mesh);
