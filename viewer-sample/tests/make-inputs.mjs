@@ -29,8 +29,10 @@ function run(bin, args) {
   return execFileSync(bin, args, { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] });
 }
 
-// Adds NORMAL to the base and to every target of a plain (non-Draco) file:
-// area-weighted vertex normals of each frame, as displacements from frame 0.
+// Adds NORMAL and TANGENT to the base and to every target of a plain
+// (non-Draco) file: area-weighted vertex normals of each frame, and the x
+// axis projected onto each normal's plane (w = 1 in the base), as
+// displacements from frame 0.
 function withNormals(src, dst) {
   const g = readGLB(src);
   const json = JSON.parse(JSON.stringify(g.json));
@@ -55,11 +57,20 @@ function withNormals(src, dst) {
         }
         return n;
       };
-      const n0 = normals(base);
-      const addAccessor = (data, bounds) => {
+      const tangents = (n) => {
+        const t = new Float32Array(n.length);
+        for (let i = 0; i < n.length; i += 3) {
+          const tx = 1 - n[i] * n[i], ty = -n[i] * n[i + 1], tz = -n[i] * n[i + 2];
+          const l = Math.hypot(tx, ty, tz) || 1;
+          t[i] = tx / l; t[i + 1] = ty / l; t[i + 2] = tz / l;
+        }
+        return t;
+      };
+      const n0 = normals(base), t0 = tangents(n0);
+      const addAccessor = (data, bounds, comps = 3) => {
         let view;
         [bin, view] = appendView(json, bin, data);
-        const acc = { bufferView: view, componentType: 5126, count: data.length / 3, type: 'VEC3' };
+        const acc = { bufferView: view, componentType: 5126, count: data.length / comps, type: 'VEC' + comps };
         if (bounds) {
           acc.min = [0, 1, 2].map((a) => Math.min(...data.filter((_, i) => i % 3 === a)));
           acc.max = [0, 1, 2].map((a) => Math.max(...data.filter((_, i) => i % 3 === a)));
@@ -68,11 +79,13 @@ function withNormals(src, dst) {
         return json.accessors.length - 1;
       };
       prim.attributes.NORMAL = addAccessor(n0, false);
+      prim.attributes.TANGENT = addAccessor(Float32Array.from({ length: (t0.length / 3) * 4 }, (_, i) => (i % 4 === 3 ? 1 : t0[(i >> 2) * 3 + (i % 4)])), false, 4);
       for (const t of prim.targets) {
         const d = accessorArray(g, t.POSITION);
         const p = base.map((x, i) => x + d[i]);
-        const n = normals(p).map((x, i) => x - n0[i]);
-        t.NORMAL = addAccessor(n, true);
+        const nk = normals(p);
+        t.NORMAL = addAccessor(nk.map((x, i) => x - n0[i]), true);
+        t.TANGENT = addAccessor(tangents(nk).map((x, i) => x - t0[i]), true);
       }
     }
   writeGLB(dst, json, bin);

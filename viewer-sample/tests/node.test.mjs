@@ -164,7 +164,7 @@ for (const c of manifest.cases) {
 
   if (!c.draco || c.skinned) {
     test(`${c.name}: GLTFLoader plugin in Node gives the native targets`, { skip: c.draco && 'Draco in the file (no DRACOLoader in Node)' }, async () => {
-      const gltf = await parseWithPlugin(c.compressed);
+      const gltf = await parseWithPlugin(c.compressed, DMCDecoder, { tangents: true });
       const { geometries: geos, objects } = geometries(gltf);
       const dec = readGLB(c.decoded);
       const comp = readGLB(c.compressed);
@@ -181,6 +181,8 @@ for (const c of manifest.cases) {
         assert.equal(sha256(...morphs.map((a) => a.array)), sha256(targetData(dec, dp)), key + ': position targets differ');
         if (ext.attributes && ext.attributes.NORMAL !== undefined)
           assert.equal(sha256(...g.morphAttributes.normal.map((a) => a.array)), sha256(targetData(dec, dp, 'NORMAL')), key + ': normal targets differ');
+        if (ext.attributes && ext.attributes.TANGENT !== undefined)
+          assert.equal(sha256(...g.morphAttributes.tangent.map((a) => a.array)), sha256(targetData(dec, dp, 'TANGENT')), key + ': tangent targets differ');
         if (ext.recomputeNormals && g.attributes.normal) {
           const n = g.morphAttributes.normal;
           assert.equal(n.length, prim.targets.length, key + ': recomputed normal targets');
