@@ -171,13 +171,27 @@ async function externalBytes(json, path) {
 // weights at every key of every clip, and for a mesh no clip drives (its
 // weights are the application's) all at 1 and three random sets.
 function boundsReport(gltf) {
-  const out = [];
-  const p = new THREE.Vector3();
   const meshes = [];
   gltf.scene.traverse((o) => { if (o.isMesh && o.geometry.userData.dmc && o.geometry.morphAttributes.position) meshes.push(o); });
-  const poses = new Map(meshes.map((o) => [o, oneHotPoses(o.morphTargetInfluences.length)]));
-  const driven = drivenMeshes(gltf.parser.json);
   const saved = new Map(meshes.map((o) => [o, o.morphTargetInfluences.slice()]));
+  const poses = weightPoses(gltf, meshes);
+  const driven = drivenMeshes(gltf.parser.json);
+  let seed = 12345;
+  const random = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
+  const out = meshes.map((o) => {
+    const a = gltf.parser.associations.get(o) || {};
+    const T = o.morphTargetInfluences.length;
+    if (!driven.has(a.meshes)) poses.get(o).push(new Array(T).fill(1), ...[0, 1, 2].map(() => Array.from({ length: T }, random)));
+    return { key: a.meshes + '/' + (a.primitives || 0), skinned: !!o.isSkinnedMesh, driven: driven.has(a.meshes), ...checkPoses(o, poses.get(o)) };
+  });
+  for (const [o, w] of saved) for (let i = 0; i < w.length; ++i) o.morphTargetInfluences[i] = w[i];
+  return out;
+}
+
+// Per mesh: each target at full weight, then the weights at every key of
+// every clip.
+function weightPoses(gltf, meshes) {
+  const poses = new Map(meshes.map((o) => [o, oneHotPoses(o.morphTargetInfluences.length)]));
   for (const { clip, times } of weightClips(gltf)) {
     const mixer = new THREE.AnimationMixer(gltf.scene);
     mixer.clipAction(clip).play();
@@ -188,34 +202,31 @@ function boundsReport(gltf) {
     mixer.stopAllAction();
     mixer.uncacheRoot(gltf.scene);
   }
-  let seed = 12345;
-  const random = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
-  for (const o of meshes) {
-    const a = gltf.parser.associations.get(o) || {};
-    const T = o.morphTargetInfluences.length;
-    if (!driven.has(a.meshes)) poses.get(o).push(new Array(T).fill(1), ...[0, 1, 2].map(() => Array.from({ length: T }, random)));
-    const box = o.isSkinnedMesh ? o.boundingBox : o.geometry.boundingBox;
-    const sphere = o.isSkinnedMesh ? o.boundingSphere : o.geometry.boundingSphere;
-    const entry = { key: a.meshes + '/' + (a.primitives || 0), skinned: !!o.isSkinnedMesh, driven: driven.has(a.meshes),
-      hasBounds: !!(box && sphere), poses: poses.get(o).length, checked: 0, outside: 0, worst: 0 };
-    out.push(entry);
-    if (!entry.hasBounds) continue;
-    const V = o.geometry.attributes.position.count;
-    const step = Math.max(1, Math.ceil((V * entry.poses) / 400000));
-    const eps = 1e-5 * Math.max(1e-9, box.min.distanceTo(box.max));
-    for (const pose of poses.get(o)) {
-      for (let i = 0; i < T; ++i) o.morphTargetInfluences[i] = pose[i];
-      for (let v = 0; v < V; v += step) {
-        o.getVertexPosition(v, p);
-        ++entry.checked;
-        const d = Math.max(box.min.x - p.x, p.x - box.max.x, box.min.y - p.y, p.y - box.max.y, box.min.z - p.z, p.z - box.max.z,
-          p.distanceTo(sphere.center) - sphere.radius);
-        if (d > eps) { ++entry.outside; entry.worst = Math.max(entry.worst, d); }
-      }
+  return poses;
+}
+
+// How many vertex positions of |o| (sampled down to about 400k over all
+// poses) fall outside its bounds, and by how much at worst.
+function checkPoses(o, poses) {
+  const box = o.isSkinnedMesh ? o.boundingBox : o.geometry.boundingBox;
+  const sphere = o.isSkinnedMesh ? o.boundingSphere : o.geometry.boundingSphere;
+  const r = { hasBounds: !!(box && sphere), poses: poses.length, checked: 0, outside: 0, worst: 0 };
+  if (!r.hasBounds) return r;
+  const p = new THREE.Vector3(), inf = o.morphTargetInfluences;
+  const V = o.geometry.attributes.position.count;
+  const step = Math.max(1, Math.ceil((V * poses.length) / 400000));
+  const eps = 1e-5 * Math.max(1e-9, box.min.distanceTo(box.max));
+  for (const pose of poses) {
+    for (let i = 0; i < inf.length; ++i) inf[i] = pose[i];
+    for (let v = 0; v < V; v += step) {
+      o.getVertexPosition(v, p);
+      ++r.checked;
+      const d = Math.max(box.min.x - p.x, p.x - box.max.x, box.min.y - p.y, p.y - box.max.y, box.min.z - p.z, p.z - box.max.z,
+        p.distanceTo(sphere.center) - sphere.radius);
+      if (d > eps) { ++r.outside; r.worst = Math.max(r.worst, d); }
     }
   }
-  for (const [o, w] of saved) for (let i = 0; i < w.length; ++i) o.morphTargetInfluences[i] = w[i];
-  return out;
+  return r;
 }
 
 function oneHotPoses(T) {
