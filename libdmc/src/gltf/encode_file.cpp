@@ -731,8 +731,11 @@ Status encode_primitive(Job& job, int m, int p) {
   Json& prim = doc->json["meshes"][size_t(m)]["primitives"][size_t(p)];
   if (o.base == BaseMode::kDraco && !has_draco(prim) && triangle_mode(prim)) own_accessors(doc, prim, job.uses);
   const bool morph = has_position_targets(prim);
-  const bool draco =
-      o.base == BaseMode::kDraco && !has_draco(prim) && triangle_mode(prim) && exclusive(prim, job.uses, false);
+  // A base that arrived meshopt-compressed stays so: quantised again by
+  // Draco it would lose precision and, after the transport's compression,
+  // gain no bytes; only its targets are coded.
+  const bool draco = o.base == BaseMode::kDraco && !has_draco(prim) && !meshopt_compressed(*doc, prim) &&
+                     triangle_mode(prim) && exclusive(prim, job.uses, false);
   if (!morph && !draco) return Status::Ok();
   if (o.base == BaseMode::kDraco && !has_draco(prim) && !draco && morph)
     report->notes.push_back(where(m, p) + ": base kept as is (" +
