@@ -647,10 +647,11 @@ Status compact_buffers(Document* doc) {
 }
 
 // The double with the fewest significant digits that is the same float32
-// as |d|, for a |d| that is a float32 value (others are returned as they are).
+// as |d| (glTF's numbers are float32 to every loader; a double written with
+// more digits than float32 has, as some exporters do, is rounded to it).
 double shortest_float(double d) {
   const float f = float(d);
-  if (double(f) != d || !std::isnormal(f)) return d;
+  if (!std::isnormal(f)) return d;
   char text[32];
   for (int digits = 1; digits <= 9; ++digits) {
     std::snprintf(text, sizeof text, "%.*g", digits, d);
@@ -698,10 +699,10 @@ Status serialise_document(const Document& doc, bool glb, std::vector<uint8_t>* o
       drop_extension_if_unused(&root, name);
     }
   }
-  // Integral numbers as integers ("0" rather than "0.0"), and float32
-  // values with the shortest digits that give the same float ("2.2" rather
-  // than "2.200000047683716"): the same numbers to a glTF reader, which
-  // reads them as float32, in fewer bytes.
+  // Integral numbers as integers ("0" rather than "0.0"), and others with
+  // the shortest digits that give the same float32 ("2.2" rather than
+  // "2.200000047683716"): the same numbers to a glTF reader, which reads
+  // them as float32, in fewer bytes.
   std::function<void(Json&)> integral = [&](Json& j) {
     if (j.is_number_float()) {
       double d = j.get<double>();
