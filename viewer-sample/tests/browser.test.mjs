@@ -152,101 +152,124 @@ if (!haveRealworld) console.log('# no real-world file found (../shared/data/real
 
 for (const why of manifest.skipped) test(`browser: ${why.split(':')[0]}`, { skip: why }, () => {});
 
+// Per primitive of `dmc info`: V, F, and T summed over its POSITION chunks.
+function infoPrimitives(c) {
+  const streams = c.info.primitives;  // one entry per stream (POSITION, then NORMAL/TANGENT; chunks)
+  const same = (p, q) => q.mesh === p.mesh && q.primitive === p.primitive;
+  return streams.filter((p, i) => streams.findIndex((q) => same(p, q)) === i).map((p) => ({
+    ...p, targets: streams.filter((q) => same(p, q) && (q.semantic || 'POSITION') === 'POSITION').reduce((a, q) => a + q.frames - 1, 0),
+  }));
+}
+
+function checkSummary(c, s) {
+  const prims = infoPrimitives(c);
+  assert.equal(s.compressed, true);
+  assert.equal(s.streams, expectedStreams(c));
+  if (!c.reuse) {
+    assert.equal(s.vertices, prims.reduce((a, p) => a + p.vertices, 0));
+    assert.equal(s.triangles, prims.reduce((a, p) => a + p.triangles, 0));
+  }
+  assert.equal(s.targets, Math.max(...prims.map((p) => p.targets)));
+  assert.equal(s.worker, true, 'decoded in a worker');
+  assert.equal(s.wasm, 'simd', 'the SIMD build in chromium');
+}
+
+// From a .gltf with external files: one self-contained GLB (the page loads
+// it from test-output/data/, where they are not); the page's size of the
+// original counts them.
+function checkGltfSource(c, s) {
+  const json = readGLB(c.compressed).json;
+  const external = [...(json.buffers || []), ...(json.images || [])].filter((x) => x.uri !== undefined);
+  assert.deepEqual(external, [], 'the GLB refers to external files');
+  const src = JSON.parse(readFileSync(c.original, 'utf8'));
+  const files = [...(src.buffers || []), ...(src.images || [])].filter((x) => x.uri && !x.uri.startsWith('data:'));
+  const bytes = files.reduce((a, x) => a + statSync(join(dirname(c.original), decodeURIComponent(x.uri))).size, statSync(c.original).size);
+  assert.equal(s.original.fileBytes, bytes, 'the page counts the .gltf with its external files');
+  console.log(`# ${c.name}: ${json.buffers.length} buffer and ${(json.images || []).length} image(s) inside the GLB; the original is ${bytes} B with its files`);
+}
+
+// Bit identity with the native decoder, every semantic of every primitive.
+async function checkHashes(c, page) {
+  const hashes = await page.evaluate(() => window.viewer.hashes());
+  const native = nativeHashes(c);
+  for (const h of hashes) {
+    assert.ok(native[h.key], 'unexpected morph primitive ' + h.key);
+    for (const [name] of SEMANTICS) assert.equal(h[name], native[h.key][name], `${h.key} ${name} targets differ from the native decode`);
+  }
+  for (const key of Object.keys(native)) assert.ok(hashes.some((h) => h.key === key), key + ' not in the page');
+  const kinds = SEMANTICS.filter(([name]) => hashes.some((h) => h[name])).map(([, semantic]) => semantic);
+  console.log(`# ${c.name}: ${hashes.length} primitive(s), SHA-256 of ${kinds.join(', ')} targets equal to dmc decode (${hashes[0].position.slice(0, 16)}...)`);
+  return hashes;
+}
+
+// Bounds, as the page found them before any clip moved a joint.
+async function checkBounds(c, page, s, morphPrimitiveCount) {
+  const bounds = await page.evaluate(() => window.viewer.bounds);
+  assert.ok(bounds.length >= morphPrimitiveCount, 'bounds checked on every morph mesh');
+  for (const b of bounds) {
+    assert.ok(b.hasBounds, b.key + ': no bounds');
+    assert.equal(b.outside, 0, `${b.key}: ${b.outside} of ${b.checked} vertex positions outside the bounds (by up to ${b.worst})`);
+  }
+  const skinned = bounds.filter((b) => b.skinned).length;
+  if (c.skinned) assert.ok(skinned > 0, 'a skinned mesh with targets');
+  assert.equal(s.skinnedBounds.meshes, skinned, 'skinned bounds computed by the plugin');
+  console.log(`# ${c.name}: bounds of ${bounds.length} mesh(es) (${skinned} skinned, in ${s.skinnedBounds.ms.toFixed(1)} ms; ` +
+    `${bounds.filter((b) => !b.driven).length} driven by no clip) hold ${bounds.reduce((a, b) => a + b.checked, 0)} positions ` +
+    `in ${bounds.reduce((a, b) => a + b.poses, 0)} poses (full-weight targets, clip keys, code-set weights)`);
+}
+
+// The KG error of the page against dmc compare.
+function checkKG(c, s) {
+  const cmp = nativeKG(c);
+  assert.ok(s.kg !== null, 'KG error not computed');
+  assert.equal(s.kgInWorker, true, 'KG error computed in a worker');
+  if (cmp.kg === undefined) {
+    console.log(`# ${c.name}: KG ${s.kg.toFixed(5)} % in the page; dmc compare gives none (${cmp.why})`);
+    return;
+  }
+  assert.ok(Math.abs(s.kg - cmp.kg) <= 1e-3 * Math.max(cmp.kg, 1e-3) + 1e-6, `KG ${s.kg} in the page, ${cmp.kg} from dmc compare`);
+  console.log(`# ${c.name}: KG ${s.kg.toFixed(5)} % (dmc compare ${cmp.kg.toFixed(5)} %), ${s.kgMs.toFixed(0)} ms in a worker`);
+}
+
+// Frame 0 and a later frame, the camera on the meshes with targets (so even
+// a viseme on a full avatar shows): not blank, and different.
+async function checkRendering(c, page, s) {
+  const frames = await page.evaluate(() => window.viewer.frameCount);
+  const k = c.mixes ? await mixedFrame(page) : frames === s.targets + 1 ? mostDisplacedFrame(c) : Math.max(1, Math.floor(frames / 3));
+  await page.evaluate(() => window.viewer.setMode('decoded'));
+  await page.evaluate(() => window.viewer.focusMorphs());
+  const shoot = async (f) => {
+    await page.evaluate((x) => window.viewer.setFrame(x), f);
+    const shot = await page.evaluate(() => window.viewer.snapshot());
+    shot.influences = await page.evaluate(() => window.viewer.influences());
+    await page.screenshot({ path: join(SCREENS, `${c.name}-frame${f}.png`) });
+    return shot;
+  };
+  const s0 = await shoot(0), sk = await shoot(k);
+  const diff = thumbDiff(s0.thumb, sk.thumb);
+  const moved = s0.influences.flat().reduce((a, x, i) => Math.max(a, Math.abs(x - sk.influences.flat()[i])), 0);
+  const mixed = Math.max(...sk.influences.map((w) => w.filter((x) => x > 1e-3).length));
+  console.log(`# ${c.name}: ${s0.width}x${s0.height}, foreground ${(100 * s0.foreground).toFixed(1)} % at frame 0, ` +
+    `${(100 * sk.foreground).toFixed(1)} % at frame ${k}; ${diff} of 4096 thumbnail cells differ; influences change by up to ${moved.toFixed(3)}, ` +
+    `${mixed} nonzero on one mesh`);
+  assert.ok(s0.foreground > 0.005, 'blank canvas at frame 0');
+  assert.ok(sk.foreground > 0.005, 'blank canvas at frame ' + k);
+  assert.ok(diff >= 8, `frame ${k} looks like frame 0 (${diff} cells differ, influences by ${moved})`);
+  if (c.mixes) assert.ok(mixed >= 2, `the clip mixes targets, but ${mixed} influence(s) are nonzero at frame ${k}`);
+}
+
 for (const c of browserCases) {
   test(`browser: ${c.name}`, { timeout: 180000 }, async () => {
-    const { page, summary } = await openViewer(c);
+    const { page, summary: s } = await openViewer(c);
     try {
-      const s = summary;
-      const streams = c.info.primitives;  // one entry per stream (POSITION, then NORMAL/TANGENT)
-      // Per primitive: V, F, and T summed over its POSITION chunks.
-      const prims = streams.filter((p, i) => streams.findIndex((q) => q.mesh === p.mesh && q.primitive === p.primitive) === i)
-        .map((p) => ({ ...p, targets: streams.filter((q) => q.mesh === p.mesh && q.primitive === p.primitive && (q.semantic || 'POSITION') === 'POSITION')
-          .reduce((a, q) => a + q.frames - 1, 0) }));
       console.log(`# ${c.name}: ${s.fileBytes} B, V=${s.vertices} F=${s.triangles} T=${s.targets}, decode ${s.decodeMs.toFixed(1)} ms ` +
         `(${s.worker ? 'worker' : 'main thread'}), load ${s.loadMs.toFixed(1)} ms, KG ${s.kg === null ? 'n/a' : s.kg.toFixed(4) + ' %'}`);
-      assert.equal(s.compressed, true);
-      if (c.source.endsWith('.gltf')) {
-        // From a .gltf with external files: one self-contained GLB (the page
-        // loads it from test-output/data/, where they are not).
-        const json = readGLB(c.compressed).json;
-        const external = [...(json.buffers || []), ...(json.images || [])].filter((x) => x.uri !== undefined);
-        assert.deepEqual(external, [], 'the GLB refers to external files');
-        console.log(`# ${c.name}: ${json.buffers.length} buffer and ${(json.images || []).length} image(s) inside the GLB`);
-        const src = JSON.parse(readFileSync(c.original, 'utf8'));
-        const files = [...(src.buffers || []), ...(src.images || [])].filter((x) => x.uri && !x.uri.startsWith('data:'));
-        const bytes = files.reduce((a, x) => a + statSync(join(dirname(c.original), decodeURIComponent(x.uri))).size, statSync(c.original).size);
-        assert.equal(s.original.fileBytes, bytes, 'the page counts the .gltf with its external files');
-      }
-      assert.equal(s.streams, expectedStreams(c));
-      if (!c.reuse) {
-        assert.equal(s.vertices, prims.reduce((a, p) => a + p.vertices, 0));
-        assert.equal(s.triangles, prims.reduce((a, p) => a + p.triangles, 0));
-      }
-      assert.equal(s.targets, Math.max(...prims.map((p) => p.targets)));
-      assert.equal(s.worker, true, 'decoded in a worker');
-      assert.equal(s.wasm, 'simd', 'the SIMD build in chromium');
-
-      // Bit identity with the native decoder, every semantic of every primitive.
-      const hashes = await page.evaluate(() => window.viewer.hashes());
-      const native = nativeHashes(c);
-      for (const h of hashes) {
-        assert.ok(native[h.key], 'unexpected morph primitive ' + h.key);
-        for (const [name] of SEMANTICS)
-          assert.equal(h[name], native[h.key][name], `${h.key} ${name} targets differ from the native decode`);
-      }
-      for (const key of Object.keys(native)) assert.ok(hashes.some((h) => h.key === key), key + ' not in the page');
-      const kinds = SEMANTICS.filter(([name]) => hashes.some((h) => h[name])).map(([, semantic]) => semantic);
-      console.log(`# ${c.name}: ${hashes.length} primitive(s), SHA-256 of ${kinds.join(', ')} targets equal to dmc decode (${hashes[0].position.slice(0, 16)}...)`);
-
-      // Bounds, before any clip moved a joint.
-      const bounds = await page.evaluate(() => window.viewer.bounds);
-      assert.ok(bounds.length >= hashes.length, 'bounds checked on every morph mesh');
-      for (const b of bounds) {
-        assert.ok(b.hasBounds, b.key + ': no bounds');
-        assert.equal(b.outside, 0, `${b.key}: ${b.outside} of ${b.checked} vertex positions outside the bounds (by up to ${b.worst})`);
-      }
-      const skinned = bounds.filter((b) => b.skinned).length;
-      if (c.skinned) assert.ok(skinned > 0, 'a skinned mesh with targets');
-      assert.equal(s.skinnedBounds.meshes, skinned, 'skinned bounds computed by the plugin');
-      console.log(`# ${c.name}: bounds of ${bounds.length} mesh(es) (${skinned} skinned, in ${s.skinnedBounds.ms.toFixed(1)} ms; ` +
-        `${bounds.filter((b) => !b.driven).length} driven by no clip) hold ${bounds.reduce((a, b) => a + b.checked, 0)} positions ` +
-        `in ${bounds.reduce((a, b) => a + b.poses, 0)} poses (full-weight targets, clip keys, code-set weights)`);
-
-      // KG error of the page against dmc compare.
-      const cmp = nativeKG(c);
-      assert.ok(s.kg !== null, 'KG error not computed');
-      assert.equal(s.kgInWorker, true, 'KG error computed in a worker');
-      if (cmp.kg === undefined) {
-        console.log(`# ${c.name}: KG ${s.kg.toFixed(5)} % in the page; dmc compare gives none (${cmp.why})`);
-      } else {
-        assert.ok(Math.abs(s.kg - cmp.kg) <= 1e-3 * Math.max(cmp.kg, 1e-3) + 1e-6, `KG ${s.kg} in the page, ${cmp.kg} from dmc compare`);
-        console.log(`# ${c.name}: KG ${s.kg.toFixed(5)} % (dmc compare ${cmp.kg.toFixed(5)} %), ${s.kgMs.toFixed(0)} ms in a worker`);
-      }
-
-      // Rendering: frame 0, a later frame.
-      const frames = await page.evaluate(() => window.viewer.frameCount);
-      const k = c.mixes ? await mixedFrame(page) : frames === s.targets + 1 ? mostDisplacedFrame(c) : Math.max(1, Math.floor(frames / 3));
-      await page.evaluate(() => window.viewer.setMode('decoded'));
-      await page.evaluate(() => window.viewer.focusMorphs());
-      await page.evaluate(() => window.viewer.setFrame(0));
-      const s0 = await page.evaluate(() => window.viewer.snapshot());
-      const i0 = await page.evaluate(() => window.viewer.influences());
-      await page.screenshot({ path: join(SCREENS, c.name + '-frame0.png') });
-      await page.evaluate((f) => window.viewer.setFrame(f), k);
-      const sk = await page.evaluate(() => window.viewer.snapshot());
-      const ik = await page.evaluate(() => window.viewer.influences());
-      await page.screenshot({ path: join(SCREENS, `${c.name}-frame${k}.png`) });
-      const diff = thumbDiff(s0.thumb, sk.thumb);
-      const moved = i0.flat().reduce((a, x, i) => Math.max(a, Math.abs(x - ik.flat()[i])), 0);
-      const mixed = Math.max(...ik.map((w) => w.filter((x) => x > 1e-3).length));
-      console.log(`# ${c.name}: ${s0.width}x${s0.height}, foreground ${(100 * s0.foreground).toFixed(1)} % at frame 0, ` +
-        `${(100 * sk.foreground).toFixed(1)} % at frame ${k}; ${diff} of 4096 thumbnail cells differ; influences change by up to ${moved.toFixed(3)}, ` +
-        `${mixed} nonzero on one mesh`);
-      assert.ok(s0.foreground > 0.005, 'blank canvas at frame 0');
-      assert.ok(sk.foreground > 0.005, 'blank canvas at frame ' + k);
-      // The camera is on the morph meshes, so even a viseme on a full avatar shows.
-      assert.ok(diff >= 8, `frame ${k} looks like frame 0 (${diff} cells differ, influences by ${moved})`);
-      if (c.mixes) assert.ok(mixed >= 2, `the clip mixes targets, but ${mixed} influence(s) are nonzero at frame ${k}`);
+      checkSummary(c, s);
+      if (c.source.endsWith('.gltf')) checkGltfSource(c, s);
+      const hashes = await checkHashes(c, page);
+      await checkBounds(c, page, s, hashes.length);
+      checkKG(c, s);
+      await checkRendering(c, page, s);
       await page.evaluate(() => window.viewer.setMode('error'));
       await page.screenshot({ path: join(SCREENS, c.name + '-error-map.png') });
     } finally {
