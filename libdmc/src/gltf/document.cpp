@@ -703,17 +703,26 @@ Status serialise_document(const Document& doc, bool glb, std::vector<uint8_t>* o
   // the shortest digits that give the same float32 ("2.2" rather than
   // "2.200000047683716"): the same numbers to a glTF reader, which reads
   // them as float32, in fewer bytes.
-  std::function<void(Json&)> integral = [&](Json& j) {
+  // Only accessors, nodes, meshes and animations, whose numbers glTF
+  // defines as float32 data or transforms, are rewritten so; materials,
+  // extensions and application data ("extras") keep their numbers as written.
+  std::function<void(Json&, bool)> integral = [&](Json& j, bool user) {
     if (j.is_number_float()) {
       double d = j.get<double>();
       if (std::isfinite(d) && d == std::floor(d) && std::fabs(d) < 9007199254740992.0 && !(d == 0 && std::signbit(d)))
         j = int64_t(d);
-      else if (std::isfinite(d)) j = shortest_float(d);
-    } else if (j.is_structured()) {
-      for (Json& e : j) integral(e);
+      else if (std::isfinite(d) && !user) j = shortest_float(d);
+    } else if (j.is_object()) {
+      for (auto it = j.begin(); it != j.end(); ++it)
+        integral(*it, user || it.key() == "extras" || it.key() == "extensions");
+    } else if (j.is_array()) {
+      for (Json& e : j) integral(e, user);
     }
   };
-  integral(root);
+  for (auto it = root.begin(); it != root.end(); ++it) {
+    const std::string& k = it.key();
+    integral(*it, !(k == "accessors" || k == "nodes" || k == "meshes" || k == "animations"));
+  }
   std::string text = root.dump();
   out->clear();
   if (!glb) {
