@@ -188,7 +188,8 @@ export function makeInputs({ quick = false, log = console.log } = {}) {
     const name = file.slice(0, -4);
     encode(name, join(samples, file), [], { browser: true, ...(SAMPLE_FLAGS[name] || {}) });
   }
-  encode('skinned-face-raw', join(samples, 'skinned-face.glb'), ['--base', 'raw'], { skinned: true });
+  // No Draco anywhere, for the plugin in Node (skinned bounds, the crash fixed).
+  encode('skinned-face-raw', join(samples, 'skinned-face.glb'), ['--base', 'raw', '--keep-static'], { skinned: true });
   encode('skinned-face-reuse', join(samples, 'skinned-face.glb'), [], { derive: withReuse, browser: true, reuse: true, skinned: true, mixes: true });
   encode('bending-tube-raw', join(samples, 'bending-tube.glb'), ['--base', 'raw']);
   encode('blob-moon-fallback', join(samples, 'blob-moon.glb'), ['--fallback', '--base', 'raw']);

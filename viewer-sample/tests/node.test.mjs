@@ -9,7 +9,7 @@ import { existsSync, readFileSync } from 'node:fs';
 import { gzipSync } from 'node:zlib';
 import { dirname, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { Vector3 } from 'three';
+import { AnimationClip, AnimationMixer, Vector3 } from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { DMCDecoder, createDMCDecoder } from '../src/dmc-decoder.js';
 import { DMCMeshMorphCompression } from '../src/DMCMeshMorphCompression.js';
@@ -204,7 +204,7 @@ for (const c of manifest.cases) {
             }
         // A SkinnedMesh's own bounds (set in afterRoot, the skeleton bound)
         // hold every full-weight target as three.js skins it.
-        for (const o of objects.get(key)) if (o.isSkinnedMesh) checkSkinnedBounds(o, key);
+        for (const o of objects.get(key)) if (o.isSkinnedMesh) checkSkinnedBounds(o, key, clipPoses(gltf, o));
         // Weights and names as the file has them.
         const meshDef = comp.json.meshes[mesh];
         for (const o of objects.get(key)) {
@@ -226,23 +226,44 @@ for (const c of manifest.cases) {
   }
 }
 
-function checkSkinnedBounds(o, key) {
+// The weights of |o| at every key of every clip (weight tracks only: the
+// joints stay in the pose the file loads in).
+function clipPoses(gltf, o) {
+  const poses = [], saved = o.morphTargetInfluences.slice();
+  for (const clip of gltf.animations) {
+    const tracks = clip.tracks.filter((t) => t.name.endsWith('.morphTargetInfluences'));
+    if (!tracks.length) continue;
+    const mixer = new AnimationMixer(gltf.scene);
+    mixer.clipAction(new AnimationClip(clip.name, clip.duration, tracks)).play();
+    for (const t of new Set(tracks.flatMap((x) => [...x.times]))) {
+      mixer.setTime(t);
+      poses.push(o.morphTargetInfluences.slice());
+    }
+    mixer.stopAllAction();
+  }
+  saved.forEach((w, i) => { o.morphTargetInfluences[i] = w; });
+  return poses;
+}
+
+// A SkinnedMesh's own bounds hold its vertices as three.js skins them, with
+// each target at full weight and in every clip pose.
+function checkSkinnedBounds(o, key, clip) {
   assert.ok(o.skeleton, key + ': skeleton bound');
   assert.ok(o.boundingBox && o.boundingSphere, key + ': skinned bounds set after load');
   const inf = o.morphTargetInfluences, saved = inf.slice(), p = new Vector3();
   const eps = 1e-5 * o.boundingBox.min.distanceTo(o.boundingBox.max);
+  const poses = [...Array.from({ length: inf.length + 1 }, (_, k) => inf.map((_, i) => (i === k - 1 ? 1 : 0))), ...clip];
   let n = 0;
-  for (let k = -1; k < inf.length; ++k) {
-    inf.fill(0);
-    if (k >= 0) inf[k] = 1;
+  poses.forEach((pose, k) => {
+    pose.forEach((w, i) => { inf[i] = w; });
     for (let v = 0; v < o.geometry.attributes.position.count; ++v, ++n) {
       o.getVertexPosition(v, p);
-      assert.ok(o.boundingBox.distanceToPoint(p) <= eps, `${key}: target ${k} vertex ${v} outside the skinned box`);
-      assert.ok(p.distanceTo(o.boundingSphere.center) <= o.boundingSphere.radius + eps, `${key}: target ${k} vertex ${v} outside the skinned sphere`);
+      assert.ok(o.boundingBox.distanceToPoint(p) <= eps, `${key}: pose ${k} vertex ${v} outside the skinned box`);
+      assert.ok(p.distanceTo(o.boundingSphere.center) <= o.boundingSphere.radius + eps, `${key}: pose ${k} vertex ${v} outside the skinned sphere`);
     }
-  }
+  });
   saved.forEach((w, i) => { inf[i] = w; });
-  console.log(`# ${key}: skinned bounds hold ${n} skinned positions (base and every target)`);
+  console.log(`# ${key}: skinned bounds hold ${n} skinned positions (base, every target, ${clip.length} clip poses)`);
 }
 
 test('errors: truncated, corrupt, wrong connectivity, wrong base', async () => {
