@@ -708,15 +708,26 @@ def read_accessor(gltf, bin_chunk, index, float_bits=False):
         fmt = "I"
     ncomp = NCOMP[acc["type"]]
     count = acc["count"]
-    if "sparse" in acc:
-        raise ValueError("sparse accessors are not supported")
     if "bufferView" not in acc:
-        return [tuple([0] * ncomp)] * count
-    data, view = buffer_view_bytes(gltf, bin_chunk, acc["bufferView"])
-    stride = view.get("byteStride", size * ncomp)
-    offset = acc.get("byteOffset", 0)
-    return [struct.unpack_from("<" + fmt * ncomp, data, offset + k * stride)
-            for k in range(count)]
+        out = [tuple([0] * ncomp)] * count
+    else:
+        data, view = buffer_view_bytes(gltf, bin_chunk, acc["bufferView"])
+        stride = view.get("byteStride", size * ncomp)
+        offset = acc.get("byteOffset", 0)
+        out = [struct.unpack_from("<" + fmt * ncomp, data, offset + k * stride)
+               for k in range(count)]
+    if "sparse" in acc:
+        # glTF sparse storage: the listed elements replace those of the base.
+        sp = acc["sparse"]
+        ifmt, isize = COMPONENT[sp["indices"]["componentType"]]
+        idata, _ = buffer_view_bytes(gltf, bin_chunk, sp["indices"]["bufferView"])
+        vdata, _ = buffer_view_bytes(gltf, bin_chunk, sp["values"]["bufferView"])
+        ioff, voff = sp["indices"].get("byteOffset", 0), sp["values"].get("byteOffset", 0)
+        out = list(out)
+        for k in range(sp["count"]):
+            i = struct.unpack_from("<" + ifmt, idata, ioff + k * isize)[0]
+            out[i] = struct.unpack_from("<" + fmt * ncomp, vdata, voff + k * size * ncomp)
+    return out
 
 
 def triangle_list(gltf, bin_chunk, prim, vertex_count):

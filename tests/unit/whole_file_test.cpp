@@ -293,6 +293,54 @@ TEST(Blendshapes, PerTargetStreamsAndTheChoice) {
   EXPECT_LE(bytes[2], std::min(bytes[0], bytes[1]));
 }
 
+// Blendshapes decode to exact zeros where a target does not move, so the
+// plain targets of --fallback and of dmc decode are stored sparse: the
+// skinned sample's input is 259 KB, dense fallback targets alone would be
+// 7 x 1190 x 12 bytes.
+TEST(Blendshapes, ZeroRegionsStaySparse) {
+  TempDir dir;
+  gltf::FileOptions o;
+  o.fallback = true;
+  gltf::EncodeReport report;
+  ASSERT_TRUE(encode_to(sample("skinned-face.glb"), dir.file("fb.glb"), o, &report).ok);
+  ASSERT_TRUE(encode_to(sample("skinned-face.glb"), dir.file("c.glb"), gltf::FileOptions(), &report).ok);
+  gltf::Document fb, dec;
+  ASSERT_TRUE(gltf::load_document(dir.file("fb.glb"), &fb).ok);
+  ASSERT_TRUE(gltf::load_document(dir.file("c.glb"), &dec).ok);
+  std::vector<gltf::MorphFrames> streamed;
+  ASSERT_TRUE(gltf::extract_frames(dec, &streamed).ok);  // what the plugin decodes
+  ASSERT_TRUE(gltf::decode_document(&dec).ok);
+  for (gltf::Document* d : {&fb, &dec}) {
+    size_t sparse = 0, targets = 0, moved = 0, vertices = 0;
+    for (const Json& mesh : d->json["meshes"])
+      for (const Json& prim : mesh["primitives"])
+        for (const Json& t : gltf::member(prim, "targets")) {
+          const Json& a = d->json["accessors"][t["POSITION"].get<size_t>()];
+          ++targets;
+          vertices += a["count"].get<size_t>();
+          if (a.contains("sparse")) {
+            ++sparse;
+            moved += a["sparse"]["count"].get<size_t>();
+          } else if (!a.contains("bufferView")) {
+            ++sparse;  // no vertex moves
+          } else {
+            moved += a["count"].get<size_t>();
+          }
+        }
+    EXPECT_EQ(targets, 14u);
+    EXPECT_GE(sparse, 12u);
+    EXPECT_LT(moved * 3, vertices);
+    // The sparse data is exactly what the streams decode to.
+    for (size_t p = 0; p < streamed.size(); ++p) {
+      const Json& prim = d->json["meshes"][size_t(streamed[p].mesh)]["primitives"][size_t(streamed[p].primitive)];
+      std::vector<float> plain;
+      bool present = false;
+      ASSERT_TRUE(gltf::read_target_attribute(*d, prim, "POSITION", streamed[p].vertex_count, &plain, &present).ok);
+      EXPECT_EQ(plain, streamed[p].targets);
+    }
+  }
+}
+
 // A .gltf's input size is every file it is made of.
 TEST(WholeFile, GltfSizeCountsExternalFiles) {
   TempDir dir;

@@ -66,6 +66,10 @@ struct EncodeOptions {
   // Strength of rate-distortion optimised quantisation of the features
   // (0: plain rounding; 1: the high-rate balance of bits and error).
   double rdo = 1.0;
+  // Subtract the average trajectory before the PCA (the paper's way). Off,
+  // a vertex that no target moves decodes to exact zeros in every target
+  // (blendshapes: their zero regions can then be stored sparse).
+  bool centre = true;
   int threads = 0;  // 0: all cores
   // Run the rate search only and report its choice (no stream is written).
   bool plan_only = false;

@@ -501,7 +501,7 @@ Status encode_morph(const MorphPrimitive& prim, const EncodeOptions& o, std::vec
   auto report = [&](double f) {
     if (o.progress) o.progress(f);
   };
-  Pca pca = reused ? reuse_pca(*o.reuse_plan, pr) : compute_pca(pr.disp.data(), pr.V, pr.T, threads);
+  Pca pca = reused ? reuse_pca(*o.reuse_plan, pr) : compute_pca(pr.disp.data(), pr.V, pr.T, threads, o.centre);
   report(0.3);
   EncodeStats s;
   s.seconds_pca = seconds_since(t0);

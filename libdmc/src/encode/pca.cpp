@@ -46,15 +46,17 @@ double Pca::truncation_sq(uint32_t n) const {
 }
 
 template <typename Scalar>
-Pca compute_pca(const Scalar* disp, uint32_t V, uint32_t T, int threads) {
+Pca compute_pca(const Scalar* disp, uint32_t V, uint32_t T, int threads, bool centre) {
   Pca pca;
   const uint32_t D = 3 * T;
   pca.dim = D;
   pca.mean.assign(D, 0.0);
-  for (uint32_t t = 0; t < T; ++t)
-    for (uint32_t v = 0; v < V; ++v)
-      for (uint32_t a = 0; a < 3; ++a) pca.mean[3 * t + a] += disp[(size_t(t) * V + v) * 3 + a];
-  for (double& m : pca.mean) m /= std::max<uint32_t>(V, 1);
+  if (centre) {
+    for (uint32_t t = 0; t < T; ++t)
+      for (uint32_t v = 0; v < V; ++v)
+        for (uint32_t a = 0; a < 3; ++a) pca.mean[3 * t + a] += disp[(size_t(t) * V + v) * 3 + a];
+    for (double& m : pca.mean) m /= std::max<uint32_t>(V, 1);
+  }
 
   if (V < D) {
     // Few vertices: the V x V Gram matrix has the same non-zero spectrum.
@@ -112,8 +114,8 @@ std::vector<double> pca_coefficients(const Pca& pca, const Scalar* disp, uint32_
   return C;
 }
 
-template Pca compute_pca<float>(const float*, uint32_t, uint32_t, int);
-template Pca compute_pca<double>(const double*, uint32_t, uint32_t, int);
+template Pca compute_pca<float>(const float*, uint32_t, uint32_t, int, bool);
+template Pca compute_pca<double>(const double*, uint32_t, uint32_t, int, bool);
 template std::vector<double> pca_coefficients<float>(const Pca&, const float*, uint32_t, uint32_t);
 template std::vector<double> pca_coefficients<double>(const Pca&, const double*, uint32_t, uint32_t);
 

@@ -21,9 +21,12 @@ struct Pca {
   double truncation_sq(uint32_t n) const;
 };
 
-// |disp| is T x V x 3 (glTF target layout), float or double.
+// |disp| is T x V x 3 (glTF target layout), float or double. Without
+// |centre| the average trajectory is zero and the components are those of
+// the raw second moment: a vertex that does not move then has all-zero
+// coefficients, and decodes to exact zeros.
 template <typename Scalar>
-Pca compute_pca(const Scalar* disp, uint32_t vertex_count, uint32_t target_count, int threads);
+Pca compute_pca(const Scalar* disp, uint32_t vertex_count, uint32_t target_count, int threads, bool centre = true);
 
 // Coefficients C = S^T E of every vertex on the first n components (V x n,
 // row-major), the feature vectors before quantisation.

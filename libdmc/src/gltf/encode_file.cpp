@@ -655,7 +655,7 @@ void place_targets(Document* doc, Json& prim, const char* sem, const std::vector
     acc["componentType"] = 5126;
     acc["count"] = V;
     if (std::string(sem) == "POSITION" || acc.contains("min")) set_bounds(acc, t, V);
-    if (keep_data) acc["bufferView"] = add_buffer_view(doc, float_bytes(t, size_t(V) * 3));
+    if (keep_data) set_target_data(doc, acc, t, V);
   }
 }
 
@@ -828,6 +828,8 @@ Status encode_primitive(Job& job, int m, int p) {
       // whatever the base's quantisation did there.
       mp.predictor_positions = loader_positions;
       mp.decoded_base.clear();
+      // ... and zero where no target moves a vertex, exactly.
+      final_options.centre = false;
     }
     st = encode_bounded(mp, final_options, o, rep.kind, &streams, &rep.stats, &decoded, &rep.representation);
   } else {

@@ -167,6 +167,38 @@ std::vector<std::vector<double>> world_matrices(const Json& root) {
 
 }  // namespace
 
+void set_target_data(Document* doc, Json& acc, const float* t, uint32_t V) {
+  acc.erase("bufferView");
+  acc.erase("byteOffset");
+  acc.erase("sparse");
+  // A vertex is left out only if all its values are +0 (bits, so that -0
+  // survives): what loaders rebuild is exactly the data.
+  std::vector<uint32_t> moved;
+  for (uint32_t v = 0; v < V; ++v) {
+    uint32_t bits[3];
+    std::memcpy(bits, t + 3 * size_t(v), 12);
+    if (bits[0] | bits[1] | bits[2]) moved.push_back(v);
+  }
+  const bool wide = V > 65536;
+  const uint64_t sparse_bytes = moved.size() * ((wide ? 4 : 2) + 12) + 96, dense_bytes = uint64_t(V) * 12;
+  if (sparse_bytes >= dense_bytes) {
+    std::vector<uint8_t> bytes(dense_bytes);
+    std::memcpy(bytes.data(), t, bytes.size());
+    acc["bufferView"] = add_buffer_view(doc, bytes);
+    return;
+  }
+  acc["componentType"] = 5126;  // a sparse accessor without a bufferView starts from zeros
+  std::vector<uint8_t> idx, val(moved.size() * 12);
+  for (size_t i = 0; i < moved.size(); ++i) {
+    for (int b = 0; b < (wide ? 4 : 2); ++b) idx.push_back(uint8_t(moved[i] >> (8 * b)));
+    std::memcpy(val.data() + 12 * i, t + 3 * size_t(moved[i]), 12);
+  }
+  if (moved.empty()) return;  // all zeros: count and no data say it
+  acc["sparse"] = {{"count", moved.size()},
+                   {"indices", {{"bufferView", add_buffer_view(doc, idx)}, {"componentType", wide ? 5125 : 5123}}},
+                   {"values", {{"bufferView", add_buffer_view(doc, val)}}}};
+}
+
 void set_bounds(Json& accessor, const float* data, uint32_t V) {
   float lo[3], hi[3];
   for (int a = 0; a < 3; ++a) {
@@ -329,17 +361,13 @@ Status decode_document(Document* doc, bool expand_draco) {
       const size_t stride = size_t(base.vertex_count) * 3;
       for (size_t k = 0; k < targets.size(); ++k) {
         if (!targets[k].contains(sem)) continue;
-        std::vector<uint8_t> bytes(stride * 4);
-        std::memcpy(bytes.data(), decoded.data() + k * stride, bytes.size());
         // A fresh accessor per target: compressed targets may share one.
         const Json& accessors = member(doc->json, "accessors");
         const Json& ref = targets[k][sem];
         if (!ref.is_number_integer() || ref.get<int64_t>() < 0 || ref.get<uint64_t>() >= accessors.size())
           return Status::Error(where(m, p) + ": target " + std::to_string(k) + " " + sem + " names no accessor");
         Json acc = accessors[ref.get<size_t>()];
-        acc["bufferView"] = add_buffer_view(doc, bytes);
-        acc.erase("byteOffset");
-        acc.erase("sparse");
+        set_target_data(doc, acc, decoded.data() + k * stride, base.vertex_count);
         acc.erase("normalized");
         acc["componentType"] = 5126;
         acc["type"] = "VEC3";
