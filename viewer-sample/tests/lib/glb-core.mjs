@@ -91,8 +91,11 @@ export function compressedPrimitives(gltf) {
 
 // The float32 target data of one semantic of a primitive, target-major (as
 // the dmc decoder writes it), from a file whose targets carry data.
+// A target whose accessor has no data is all zeros (glTF's rule; dmc decode
+// writes targets that move no vertex so).
 export function targetData(gltf, prim, semantic = 'POSITION') {
-  const parts = prim.targets.map((t) => accessorArray(gltf, t[semantic]));
+  const parts = prim.targets.map((t) => accessorArray(gltf, t[semantic]) ||
+    new Float32Array(gltf.json.accessors[t[semantic]].count * COMPONENTS[gltf.json.accessors[t[semantic]].type]));
   const out = new Float32Array(parts.reduce((s, p) => s + p.length, 0));
   let o = 0;
   for (const p of parts) { out.set(p, o); o += p.length; }
