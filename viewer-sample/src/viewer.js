@@ -11,6 +11,7 @@
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
+import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { DMCDecoder as defaultDecoder, createDMCDecoder } from './dmc-decoder.js';
 import { DMCMeshMorphCompression } from './DMCMeshMorphCompression.js';
@@ -32,6 +33,8 @@ draco.setDecoderPath(new URL('../node_modules/three/examples/jsm/libs/draco/', i
 function makeLoader() {
   const loader = new GLTFLoader();
   loader.setDRACOLoader(draco);
+  // dmc keeps what arrived meshopt-compressed (gltfpack output run through dmc).
+  loader.setMeshoptDecoder(MeshoptDecoder);
   loader.register((parser) => new DMCMeshMorphCompression(parser, DMCDecoder, { tangents: params.get('tangents') === '1' }));
   return loader;
 }

@@ -191,6 +191,16 @@ export function makeInputs({ quick = false, log = console.log } = {}) {
   // No Draco anywhere, for the plugin in Node (skinned bounds, the crash fixed).
   encode('skinned-face-raw', join(samples, 'skinned-face.glb'), ['--base', 'raw', '--keep-static'], { skinned: true });
   encode('skinned-face-reuse', join(samples, 'skinned-face.glb'), [], { derive: withReuse, browser: true, reuse: true, skinned: true, mixes: true });
+  // gltfpack's output run through dmc: meshopt kept where dmc does not
+  // recompress, the morph bases included (quantised positions, KHR_mesh_quantization).
+  const gltfpack = join(ROOT, 'viewer-sample/node_modules/.bin/gltfpack');
+  const packed = join(OUT, 'skinned-face.gltfpack.glb');
+  if (existsSync(gltfpack)) {
+    if (!existsSync(packed)) run(gltfpack, ['-i', join(samples, 'skinned-face.glb'), '-o', packed, '-cc', '-af', '0', '-vp', '14', '-kn']);
+    encode('skinned-face-gltfpack', packed, [], { browser: true, skinned: true, mixes: true, meshopt: true });
+  } else {
+    skipped.push('skinned-face-gltfpack: gltfpack is not installed');
+  }
   encode('bending-tube-raw', join(samples, 'bending-tube.glb'), ['--base', 'raw']);
   encode('blob-moon-fallback', join(samples, 'blob-moon.glb'), ['--fallback', '--base', 'raw']);
   encode('wave-sheet-fallback', join(samples, 'wave-sheet.glb'), ['--fallback']);

@@ -11,6 +11,7 @@ import { dirname, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { AnimationClip, AnimationMixer, Vector3 } from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
 import { DMCDecoder, createDMCDecoder } from '../src/dmc-decoder.js';
 import { DMCMeshMorphCompression } from '../src/DMCMeshMorphCompression.js';
 import { makeInputs } from './make-inputs.mjs';
@@ -62,6 +63,7 @@ async function decodeChunks(decoder, s, async = false) {
 function parseWithPlugin(path, decoder = DMCDecoder, options) {
   const buf = readFileSync(path);
   const loader = new GLTFLoader();
+  loader.setMeshoptDecoder(MeshoptDecoder);
   loader.register((p) => new DMCMeshMorphCompression(p, decoder, options));
   return loader.parseAsync(buf.buffer.slice(buf.byteOffset, buf.byteOffset + buf.byteLength), '');
 }
@@ -195,11 +197,11 @@ for (const c of manifest.cases) {
           }
         }
         // Bounds hold every frame.
-        const base = g.attributes.position.array;
+        const base = g.attributes.position;  // quantised and normalised positions read as loaders see them
         for (const k of [0, morphs.length - 1])
-          for (let v = 0; v < g.attributes.position.count; ++v)
+          for (let v = 0; v < base.count; ++v)
             for (let a = 0; a < 3; ++a) {
-              const x = base[3 * v + a] + morphs[k].array[3 * v + a];
+              const x = base.getComponent(v, a) + morphs[k].array[3 * v + a];
               assert.ok(x >= g.boundingBox.min.getComponent(a) - 1e-6 && x <= g.boundingBox.max.getComponent(a) + 1e-6, key + ': bounding box');
             }
         // A SkinnedMesh's own bounds (set in afterRoot, the skeleton bound)

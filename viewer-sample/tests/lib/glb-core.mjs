@@ -15,8 +15,25 @@ export function parseGLB(bytes) {
   return { json, bin, byteLength: bytes.length };
 }
 
+// A meshopt decoder (three.js's MeshoptDecoder, ready) for views that use
+// EXT_meshopt_compression: dmc keeps what arrived so (gltfpack output).
+let meshopt = null;
+export function setMeshoptDecoder(decoder) { meshopt = decoder; }
+
 export function bufferViewBytes(gltf, index) {
   const bv = gltf.json.bufferViews[index];
+  const ext = bv.extensions && (bv.extensions.EXT_meshopt_compression || bv.extensions.KHR_meshopt_compression);
+  if (ext) {
+    if (!meshopt) throw new Error('bufferView ' + index + ' is meshopt-compressed: no meshopt decoder set');
+    gltf.decodedViews = gltf.decodedViews || new Map();
+    if (!gltf.decodedViews.has(index)) {
+      const out = new Uint8Array(ext.count * ext.byteStride);
+      const src = gltf.bin.subarray(ext.byteOffset || 0, (ext.byteOffset || 0) + ext.byteLength);
+      meshopt.decodeGltfBuffer(out, ext.count, ext.byteStride, src, ext.mode, ext.filter || 'NONE');
+      gltf.decodedViews.set(index, out);
+    }
+    return gltf.decodedViews.get(index);
+  }
   if (bv.buffer !== 0 || !gltf.bin) throw new Error('only GLB-embedded buffers are supported');
   return gltf.bin.subarray(bv.byteOffset || 0, (bv.byteOffset || 0) + bv.byteLength);
 }

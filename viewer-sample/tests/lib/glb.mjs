@@ -1,7 +1,11 @@
 // Minimal GLB reading for the Node tests and benchmarks (no three.js, no Draco).
 import { createHash } from 'node:crypto';
 import { readFileSync } from 'node:fs';
-import { parseGLB } from './glb-core.mjs';
+import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
+import { parseGLB, setMeshoptDecoder } from './glb-core.mjs';
+
+await MeshoptDecoder.ready;
+setMeshoptDecoder(MeshoptDecoder);
 
 export * from './glb-core.mjs';
 
