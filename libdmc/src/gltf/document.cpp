@@ -579,8 +579,8 @@ Status pack_views(const Document& doc, Json* root_io, std::vector<uint8_t>* bin_
     Json v = root["bufferViews"][i];
     v["buffer"] = 0;
     if (is_meshopt_view(v)) {
-      const uint8_t* packed;
-      size_t packed_size;
+      const uint8_t* packed = nullptr;
+      size_t packed_size = 0;
       st = meshopt_source(doc, v, &packed, &packed_size);
       if (!st.ok) return st;
       std::vector<uint8_t> trimmed, repacked;

@@ -913,7 +913,7 @@ Status encode_document(Document* doc, const FileOptions& o, EncodeReport* report
   if (!(o.target_error_pct >= 0) || !std::isfinite(o.target_error_pct))
     return Status::Error("target error must be a positive percentage");
 
-  Job job{doc, o, report, accessor_uses(doc->json)};
+  Job job{doc, o, report, accessor_uses(doc->json), 0, 0, false, {}};
   std::vector<std::pair<int, int>> todo;
   Status st = select_primitives(job, &todo);
   if (!st.ok) return st;
