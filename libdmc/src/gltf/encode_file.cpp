@@ -868,9 +868,11 @@ void finish_document(Job& job) {
     if (!e.is_string() || !known_safe_extension(e.get<std::string>())) safe = false;
   if (!job.compact_prims.empty() && !safe)
     job.report->notes.push_back("per-target accessors kept: the file uses extensions dmc does not know");
-  if (safe && !job.compact_prims.empty()) {
+  if (safe) {
     for (const auto& c : job.compact_prims)
       share_target_accessors(doc->json, doc->json["meshes"][size_t(c.mesh)]["primitives"][size_t(c.prim)], c.semantics);
+    // Accessors nothing references (the input's own, or those compression
+    // replaced) go, and with them their data.
     drop_unreferenced_accessors(doc->json);
   }
   // One-hot frame tracks first: as sparse floats they are smaller still.
