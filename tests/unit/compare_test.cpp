@@ -15,6 +15,8 @@
 #include "gltf/document.h"
 #include "gltf/morph_file.h"
 
+#include "test_files.h"
+
 namespace dmc {
 namespace {
 
@@ -26,15 +28,7 @@ std::string sample(const char* name) { return std::string(DMC_SAMPLES_DIR) + "/"
 std::string realworld(const std::string& name) { return std::string(DMC_SHARED_DATA_DIR) + "/realworld/" + name; }
 std::string gltfpack() { return std::string(DMC_SAMPLES_DIR) + "/../viewer-sample/node_modules/.bin/gltfpack"; }
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    char tmpl[] = "/tmp/dmc_cmp_XXXXXX";
-    path = mkdtemp(tmpl);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string file(const std::string& name) const { return (path / name).string(); }
-};
+using test::TempDir;
 
 int run(const std::string& args, std::string* out = nullptr) {
   std::string cmd = std::string(DMC_CLI) + " " + args + " 2>/dev/null";

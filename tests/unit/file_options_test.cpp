@@ -14,6 +14,7 @@
 #include "gltf/document.h"
 #include "gltf/encode_file.h"
 #include "gltf/morph_file.h"
+#include "test_files.h"
 #include "test_meshes.h"
 
 namespace dmc {
@@ -22,15 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 using gltf::Json;
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    char tmpl[] = "/tmp/dmc_file_test_XXXXXX";
-    path = mkdtemp(tmpl);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string file(const char* name) const { return (path / name).string(); }
-};
+using test::TempDir;
 
 std::vector<uint8_t> bytes_of(const std::vector<float>& f) {
   std::vector<uint8_t> b(f.size() * 4);
@@ -138,23 +131,13 @@ double normal_kg(const NormalFile& nf, const std::vector<float>& decoded) {
       .kg_pct();
 }
 
-Status encode(const std::string& in, const std::string& out, const gltf::FileOptions& o,
-              gltf::EncodeReport* report) {
-  gltf::Document doc;
-  Status st = gltf::load_document(in, &doc);
-  if (!st.ok) return st;
-  st = gltf::encode_document(&doc, o, report);
-  if (!st.ok) return st;
-  return gltf::save_document(doc, out);
-}
-
 TEST(FileOptions, TargetNormalsCompressed) {
   TempDir dir;
   NormalFile nf = make_normal_file(dir.file("n.glb"));
   gltf::FileOptions o;
   o.base = gltf::BaseMode::kRaw;  // keeps the vertex order, so normals compare one to one
   gltf::EncodeReport report;
-  ASSERT_TRUE(encode(dir.file("n.glb"), dir.file("c.glb"), o, &report).ok);
+  ASSERT_TRUE(test::encode_file(dir.file("n.glb"), dir.file("c.glb"), o, &report).ok);
   gltf::Document c;
   ASSERT_TRUE(gltf::load_document(dir.file("c.glb"), &c).ok);
   const Json& prim = c.json["meshes"][0]["primitives"][0];
@@ -180,7 +163,7 @@ TEST(FileOptions, TargetNormalsKeptOrRecomputed) {
     o.base = gltf::BaseMode::kRaw;
     o.target_normals = gltf::TargetNormals::kKeep;
     gltf::EncodeReport report;
-    ASSERT_TRUE(encode(dir.file("n.glb"), dir.file("k.glb"), o, &report).ok);
+    ASSERT_TRUE(test::encode_file(dir.file("n.glb"), dir.file("k.glb"), o, &report).ok);
     gltf::Document k;
     ASSERT_TRUE(gltf::load_document(dir.file("k.glb"), &k).ok);
     std::vector<float> kept;
@@ -197,7 +180,7 @@ TEST(FileOptions, TargetNormalsKeptOrRecomputed) {
     gltf::FileOptions o;
     o.target_normals = gltf::TargetNormals::kRecompute;
     gltf::EncodeReport report;
-    ASSERT_TRUE(encode(dir.file("n.glb"), dir.file("r.glb"), o, &report).ok);
+    ASSERT_TRUE(test::encode_file(dir.file("n.glb"), dir.file("r.glb"), o, &report).ok);
     gltf::Document r;
     ASSERT_TRUE(gltf::load_document(dir.file("r.glb"), &r).ok);
     const Json& prim = r.json["meshes"][0]["primitives"][0];
@@ -213,7 +196,7 @@ TEST(FileOptions, FallbackPlaysWithoutThePlugin) {
   gltf::FileOptions o;
   o.fallback = true;
   gltf::EncodeReport report;
-  ASSERT_TRUE(encode(dir.file("n.glb"), dir.file("f.glb"), o, &report).ok);
+  ASSERT_TRUE(test::encode_file(dir.file("n.glb"), dir.file("f.glb"), o, &report).ok);
   gltf::Document f;
   ASSERT_TRUE(gltf::load_document(dir.file("f.glb"), &f).ok);
   bool required = false;
@@ -292,8 +275,8 @@ TEST(FileOptions, ExternalBufferGltf) {
   NormalFile nf = make_normal_file(dir.file("grid.gltf"), true);
   gltf::FileOptions o;
   gltf::EncodeReport report;
-  ASSERT_TRUE(encode(dir.file("grid.gltf"), dir.file("out.glb"), o, &report).ok);
-  ASSERT_TRUE(encode(dir.file("grid.gltf"), dir.file("out.gltf"), o, &report).ok);
+  ASSERT_TRUE(test::encode_file(dir.file("grid.gltf"), dir.file("out.glb"), o, &report).ok);
+  ASSERT_TRUE(test::encode_file(dir.file("grid.gltf"), dir.file("out.gltf"), o, &report).ok);
   for (const char* name : {"out.glb", "out.gltf"}) {
     gltf::Document orig, c;
     ASSERT_TRUE(gltf::load_document(dir.file("grid.gltf"), &orig).ok);
@@ -342,7 +325,7 @@ TEST(FileOptions, RealWorldTexturesMaterialsAndSkinsSurvive) {
     gltf::FileOptions o;
     o.draco_all = true;
     gltf::EncodeReport report;
-    Status st = encode(realworld(name), dir.file("out.glb"), o, &report);
+    Status st = test::encode_file(realworld(name), dir.file("out.glb"), o, &report);
     ASSERT_TRUE(st.ok) << name << ": " << st.message;
     gltf::Document in, out;
     ASSERT_TRUE(gltf::load_document(realworld(name), &in).ok);

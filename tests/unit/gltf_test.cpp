@@ -14,6 +14,7 @@
 #include "gltf/document.h"
 #include "gltf/encode_file.h"
 #include "gltf/morph_file.h"
+#include "test_files.h"
 #include "test_meshes.h"
 
 namespace dmc {
@@ -24,16 +25,7 @@ using gltf::Json;
 
 std::string sample(const char* name) { return std::string(DMC_SAMPLES_DIR) + "/" + name; }
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    char tmpl[] = "/tmp/dmc_test_XXXXXX";
-    path = mkdtemp(tmpl);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string file(const char* name) const { return (path / name).string(); }
-  size_t entries() const { return size_t(std::distance(fs::directory_iterator(path), fs::directory_iterator())); }
-};
+using test::TempDir;
 
 int run(const std::string& args, std::string* out = nullptr) {
   std::string cmd = std::string(DMC_CLI) + " " + args + " 2>/dev/null";

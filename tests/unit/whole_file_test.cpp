@@ -16,6 +16,7 @@
 #include "gltf/meshopt_input.h"
 #include "gltf/morph_file.h"
 #include "gltf/morph_kind.h"
+#include "test_files.h"
 #include "test_meshes.h"
 
 namespace dmc {
@@ -24,28 +25,10 @@ namespace {
 namespace fs = std::filesystem;
 using gltf::Json;
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    char tmpl[] = "/tmp/dmc_whole_file_XXXXXX";
-    path = mkdtemp(tmpl);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string file(const char* name) const { return (path / name).string(); }
-};
+using test::TempDir;
 
 std::string sample(const char* name) { return std::string(DMC_SAMPLES_DIR) + "/" + name; }
 std::string realworld(const char* name) { return std::string(DMC_SHARED_DATA_DIR) + "/realworld/" + name; }
-
-Status encode_to(const std::string& in, const std::string& out, const gltf::FileOptions& o,
-                 gltf::EncodeReport* report) {
-  gltf::Document doc;
-  Status st = gltf::load_document(in, &doc);
-  if (!st.ok) return st;
-  st = gltf::encode_document(&doc, o, report);
-  if (!st.ok) return st;
-  return gltf::save_document(doc, out);
-}
 
 // Every primitive of the default output is compressed: Draco for the
 // geometry (target-less primitives included), no mesh attribute left as
@@ -53,7 +36,7 @@ Status encode_to(const std::string& in, const std::string& out, const gltf::File
 TEST(WholeFile, EveryPrimitiveCompressedByDefault) {
   TempDir dir;
   gltf::EncodeReport report;
-  ASSERT_TRUE(encode_to(sample("skinned-face.glb"), dir.file("out.glb"), gltf::FileOptions(), &report).ok);
+  ASSERT_TRUE(test::encode_file(sample("skinned-face.glb"), dir.file("out.glb"), gltf::FileOptions(), &report).ok);
   gltf::Document out;
   ASSERT_TRUE(gltf::load_document(dir.file("out.glb"), &out).ok);
   int primitives = 0;
@@ -68,7 +51,7 @@ TEST(WholeFile, EveryPrimitiveCompressedByDefault) {
 
   gltf::FileOptions keep;
   keep.draco_all = false;
-  ASSERT_TRUE(encode_to(sample("skinned-face.glb"), dir.file("keep.glb"), keep, &report).ok);
+  ASSERT_TRUE(test::encode_file(sample("skinned-face.glb"), dir.file("keep.glb"), keep, &report).ok);
   gltf::Document k;
   ASSERT_TRUE(gltf::load_document(dir.file("keep.glb"), &k).ok);
   EXPECT_FALSE(gltf::member(k.json["meshes"][1]["primitives"][0], "extensions").contains(gltf::kDraco));
@@ -84,7 +67,7 @@ TEST(WholeFile, SkinWeightsStayNormalised) {
     }
     TempDir dir;
     gltf::EncodeReport report;
-    ASSERT_TRUE(encode_to(in, dir.file("out.glb"), gltf::FileOptions(), &report).ok);
+    ASSERT_TRUE(test::encode_file(in, dir.file("out.glb"), gltf::FileOptions(), &report).ok);
     gltf::Document out, orig;
     ASSERT_TRUE(gltf::load_document(dir.file("out.glb"), &out).ok);
     ASSERT_TRUE(gltf::load_document(in, &orig).ok);
@@ -145,7 +128,7 @@ TEST(WholeFile, NoBytesReferencedByNothing) {
     gltf::FileOptions keep;  // raw primitives left, so that views stay shared
     keep.draco_all = false;
     for (const gltf::FileOptions& o : {gltf::FileOptions(), keep}) {
-      ASSERT_TRUE(encode_to(in, dir.file("out.glb"), o, &report).ok);
+      ASSERT_TRUE(test::encode_file(in, dir.file("out.glb"), o, &report).ok);
       gltf::Document out;
       ASSERT_TRUE(gltf::load_document(dir.file("out.glb"), &out).ok);
       const Json& root = out.json;
@@ -176,7 +159,7 @@ TEST(WholeFile, NoBytesReferencedByNothing) {
 TEST(Blendshapes, SmallTargetKeepsItsShape) {
   TempDir dir;
   gltf::EncodeReport report;
-  ASSERT_TRUE(encode_to(sample("skinned-face.glb"), dir.file("out.glb"), gltf::FileOptions(), &report).ok);
+  ASSERT_TRUE(test::encode_file(sample("skinned-face.glb"), dir.file("out.glb"), gltf::FileOptions(), &report).ok);
   gltf::Document orig, out;
   ASSERT_TRUE(gltf::load_document(sample("skinned-face.glb"), &orig).ok);
   ASSERT_TRUE(gltf::load_document(dir.file("out.glb"), &out).ok);
@@ -195,7 +178,9 @@ TEST(Blendshapes, SmallTargetKeepsItsShape) {
     for (const auto& t : p.targets) largest = std::max(largest, t.max_displacement);
   EXPECT_LT(smallest, 0.02 * largest);  // the sample does have a small target
   for (const auto& p : report.primitives)
-    if (!p.target_extent.empty()) EXPECT_EQ(p.kind, gltf::MorphKind::kBlendshapes);
+    if (!p.target_extent.empty()) {
+      EXPECT_EQ(p.kind, gltf::MorphKind::kBlendshapes);
+    }
 }
 
 // --max-error D: every vertex of every target, at weight 1 with the base
@@ -221,7 +206,7 @@ TEST(Blendshapes, MaxErrorBoundHolds) {
       gltf::FileOptions o;
       o.max_error = share * diag;
       gltf::EncodeReport report;
-      Status st = encode_to(sample(name), dir.file("out.glb"), o, &report);
+      Status st = test::encode_file(sample(name), dir.file("out.glb"), o, &report);
       ASSERT_TRUE(st.ok) << st.message;
       gltf::Document out;
       ASSERT_TRUE(gltf::load_document(dir.file("out.glb"), &out).ok);
@@ -272,7 +257,7 @@ TEST(Blendshapes, PerTargetStreamsAndTheChoice) {
     gltf::FileOptions o;
     o.representation = reps[i];
     gltf::EncodeReport report;
-    ASSERT_TRUE(encode_to(sample("skinned-face.glb"), dir.file("out.glb"), o, &report).ok);
+    ASSERT_TRUE(test::encode_file(sample("skinned-face.glb"), dir.file("out.glb"), o, &report).ok);
     bytes[i] = 0;
     for (const auto& p : report.primitives) {
       bytes[i] += p.stats.stream_bytes;
@@ -288,7 +273,9 @@ TEST(Blendshapes, PerTargetStreamsAndTheChoice) {
     ASSERT_TRUE(gltf::compare_documents(orig, out, &c).ok);
     for (const auto& p : c.per_primitive)
       for (const auto& t : p.targets)
-        if (t.max_displacement > 0) EXPECT_LE(t.max_relative(), 0.01) << i << " " << t.name;
+        if (t.max_displacement > 0) {
+          EXPECT_LE(t.max_relative(), 0.01) << i << " " << t.name;
+        }
   }
   EXPECT_LE(bytes[2], std::min(bytes[0], bytes[1]));
 }
@@ -302,8 +289,8 @@ TEST(Blendshapes, ZeroRegionsStaySparse) {
   gltf::FileOptions o;
   o.fallback = true;
   gltf::EncodeReport report;
-  ASSERT_TRUE(encode_to(sample("skinned-face.glb"), dir.file("fb.glb"), o, &report).ok);
-  ASSERT_TRUE(encode_to(sample("skinned-face.glb"), dir.file("c.glb"), gltf::FileOptions(), &report).ok);
+  ASSERT_TRUE(test::encode_file(sample("skinned-face.glb"), dir.file("fb.glb"), o, &report).ok);
+  ASSERT_TRUE(test::encode_file(sample("skinned-face.glb"), dir.file("c.glb"), gltf::FileOptions(), &report).ok);
   gltf::Document fb, dec;
   ASSERT_TRUE(gltf::load_document(dir.file("fb.glb"), &fb).ok);
   ASSERT_TRUE(gltf::load_document(dir.file("c.glb"), &dec).ok);
@@ -389,7 +376,7 @@ TEST(WholeFile, AnimationsCompactedWithinTheirPrecision) {
     }
     TempDir dir;
     gltf::EncodeReport report;
-    ASSERT_TRUE(encode_to(in, dir.file("out.glb"), gltf::FileOptions(), &report).ok);
+    ASSERT_TRUE(test::encode_file(in, dir.file("out.glb"), gltf::FileOptions(), &report).ok);
     gltf::Document orig, out;
     ASSERT_TRUE(gltf::load_document(in, &orig).ok);
     ASSERT_TRUE(gltf::load_document(dir.file("out.glb"), &out).ok);
@@ -415,7 +402,9 @@ TEST(WholeFile, AnimationsCompactedWithinTheirPrecision) {
         ++tracks;
       }
     EXPECT_GT(tracks, 0u) << in;
-    if (in.find("robot") != std::string::npos) EXPECT_GT(one_key, 0u);
+    if (in.find("robot") != std::string::npos) {
+      EXPECT_GT(one_key, 0u);
+    }
   }
 }
 
@@ -438,7 +427,7 @@ TEST(WholeFile, GltfpackOutputShrinksAndStaysCompressed) {
       std::string cmd = gp + " -i '" + in + "' -o '" + dir.file("gp.glb") + "' " + args + " > /dev/null 2>&1";
       ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
       gltf::EncodeReport report;
-      Status st = encode_to(dir.file("gp.glb"), dir.file("out.glb"), gltf::FileOptions(), &report);
+      Status st = test::encode_file(dir.file("gp.glb"), dir.file("out.glb"), gltf::FileOptions(), &report);
       ASSERT_TRUE(st.ok) << st.message;
       const uint64_t before = fs::file_size(dir.file("gp.glb")), after = fs::file_size(dir.file("out.glb"));
       EXPECT_LT(after, before) << in << " gltfpack " << args;
