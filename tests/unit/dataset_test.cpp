@@ -102,7 +102,7 @@ TEST(Dataset, FinestPaperLevelReached) {
 class RealWorld : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(RealWorld, DefaultTargetMetPerPrimitive) {
-  std::string path = std::string(DMC_SHARED_DATA_DIR) + "/realworld/" + GetParam() + ".glb";
+  std::string path = std::string(DMC_SHARED_DATA_DIR) + "/realworld/" + GetParam();
   if (!test::file_exists(path)) GTEST_SKIP() << path << " not present; skipping";
   gltf::Document doc, orig;
   ASSERT_TRUE(gltf::load_document(path, &doc).ok);
@@ -150,9 +150,13 @@ TEST_P(RealWorld, DefaultTargetMetPerPrimitive) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Files, RealWorld,
-                         ::testing::Values("robot-expressive", "horse", "flamingo", "parrot"),
+                         ::testing::Values("robot-expressive.glb", "horse.glb", "flamingo.glb", "parrot.glb",
+                                           "avatar-visemes.glb", "MorphStressTest/MorphStressTest.gltf",
+                                           "AnimatedMorphCube/AnimatedMorphCube.gltf"),
                          [](const auto& info) {
                            std::string s = info.param;
+                           s = s.substr(s.find_last_of('/') + 1);
+                           s = s.substr(0, s.find_last_of('.'));
                            for (char& ch : s)
                              if (ch == '-') ch = '_';
                            return s;
