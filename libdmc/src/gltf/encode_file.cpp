@@ -606,8 +606,9 @@ Status encode_bounded(const MorphPrimitive& mp, const EncodeOptions& codec, cons
   // Streams of one target repeat the traversal's gate flags each: the fixed
   // traversal (S0, no flags) is tried beside the chosen strategy.
   bool have = try_pca;
-  for (uint8_t strategy : {codec.strategy, uint8_t(0)}) {
-    if (strategy == 0 && codec.strategy == 0 && have && *representation == "per-target") break;
+  std::vector<uint8_t> strategies = {codec.strategy};
+  if (codec.strategy != 0) strategies.push_back(0);
+  for (uint8_t strategy : strategies) {
     EncodeOptions co = codec;
     co.strategy = strategy;
     std::vector<std::vector<uint8_t>> s2;
