@@ -493,23 +493,7 @@ struct NodeTree {
 
   static Mat4 local_matrix(const Json& n) {
     Mat4 m = identity();
-    const Json& mat = member(n, "matrix");
-    if (mat.size() == 16) {
-      for (size_t k = 0; k < 16; ++k) m[k] = mat[k].get<double>();
-      return m;
-    }
-    double t[3] = {0, 0, 0}, q[4] = {0, 0, 0, 1}, s[3] = {1, 1, 1};
-    const Json &jt = member(n, "translation"), &jq = member(n, "rotation"), &js = member(n, "scale");
-    for (size_t k = 0; k < 3 && jt.size() == 3; ++k) t[k] = jt[k].get<double>();
-    for (size_t k = 0; k < 4 && jq.size() == 4; ++k) q[k] = jq[k].get<double>();
-    for (size_t k = 0; k < 3 && js.size() == 3; ++k) s[k] = js[k].get<double>();
-    double x = q[0], y = q[1], z = q[2], w = q[3];
-    double r[9] = {1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w),
-                   2 * (x * y - z * w),     1 - 2 * (x * x + z * z), 2 * (y * z + x * w),
-                   2 * (x * z + y * w),     2 * (y * z - x * w), 1 - 2 * (x * x + y * y)};
-    for (int c = 0; c < 3; ++c)
-      for (int rr = 0; rr < 3; ++rr) m[size_t(c * 4 + rr)] = r[c * 3 + rr] * s[c];
-    for (int k = 0; k < 3; ++k) m[size_t(12 + k)] = t[k];
+    node_local_matrix(n, m.data());
     return m;
   }
 };

@@ -124,26 +124,7 @@ Json short_float(float f) {
 std::vector<std::vector<double>> world_matrices(const Json& root) {
   const Json& nodes = member(root, "nodes");
   std::vector<std::vector<double>> local(nodes.size(), std::vector<double>(16, 0.0)), world;
-  for (size_t i = 0; i < nodes.size(); ++i) {
-    std::vector<double>& m = local[i];
-    const Json& n = nodes[i];
-    if (n.contains("matrix") && n["matrix"].size() == 16) {
-      for (int k = 0; k < 16; ++k) m[size_t(k)] = n["matrix"][size_t(k)].get<double>();
-      continue;
-    }
-    double t[3] = {0, 0, 0}, q[4] = {0, 0, 0, 1}, s[3] = {1, 1, 1};
-    if (n.contains("translation")) for (int k = 0; k < 3; ++k) t[k] = n["translation"][size_t(k)].get<double>();
-    if (n.contains("rotation")) for (int k = 0; k < 4; ++k) q[k] = n["rotation"][size_t(k)].get<double>();
-    if (n.contains("scale")) for (int k = 0; k < 3; ++k) s[k] = n["scale"][size_t(k)].get<double>();
-    double x = q[0], y = q[1], z = q[2], w = q[3];
-    double r[9] = {1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w),
-                   2 * (x * y - z * w), 1 - 2 * (x * x + z * z), 2 * (y * z + x * w),
-                   2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y)};
-    for (int c = 0; c < 3; ++c)
-      for (int rr = 0; rr < 3; ++rr) m[size_t(c * 4 + rr)] = r[c * 3 + rr] * s[c];
-    for (int k = 0; k < 3; ++k) m[size_t(12 + k)] = t[k];
-    m[15] = 1;
-  }
+  for (size_t i = 0; i < nodes.size(); ++i) node_local_matrix(nodes[i], local[i].data());
   std::vector<int> parent(nodes.size(), -1);
   for (size_t i = 0; i < nodes.size(); ++i)
     for (const Json& c : member(nodes[i], "children"))
@@ -166,6 +147,29 @@ std::vector<std::vector<double>> world_matrices(const Json& root) {
 }
 
 }  // namespace
+
+void node_local_matrix(const Json& n, double* m) {
+  const Json& mat = member(n, "matrix");
+  if (mat.size() == 16) {
+    for (size_t k = 0; k < 16; ++k) m[k] = mat[k].get<double>();
+    return;
+  }
+  double t[3] = {0, 0, 0}, q[4] = {0, 0, 0, 1}, s[3] = {1, 1, 1};
+  const Json &jt = member(n, "translation"), &jq = member(n, "rotation"), &js = member(n, "scale");
+  for (size_t k = 0; k < 3 && jt.size() == 3; ++k) t[k] = jt[k].get<double>();
+  for (size_t k = 0; k < 4 && jq.size() == 4; ++k) q[k] = jq[k].get<double>();
+  for (size_t k = 0; k < 3 && js.size() == 3; ++k) s[k] = js[k].get<double>();
+  const double x = q[0], y = q[1], z = q[2], w = q[3];
+  const double r[9] = {1 - 2 * (y * y + z * z), 2 * (x * y + z * w),     2 * (x * z - y * w),
+                       2 * (x * y - z * w),     1 - 2 * (x * x + z * z), 2 * (y * z + x * w),
+                       2 * (x * z + y * w),     2 * (y * z - x * w),     1 - 2 * (x * x + y * y)};
+  for (int c = 0; c < 3; ++c) {
+    for (int rr = 0; rr < 3; ++rr) m[c * 4 + rr] = r[c * 3 + rr] * s[c];
+    m[c * 4 + 3] = 0;
+  }
+  for (int k = 0; k < 3; ++k) m[12 + k] = t[k];
+  m[15] = 1;
+}
 
 void set_target_data(Document* doc, Json& acc, const float* t, uint32_t V) {
   acc.erase("bufferView");

@@ -47,6 +47,10 @@ Status decode_streams(const Document& doc, const Json& primitive, const std::str
 Status decode_stream(const uint8_t* data, size_t size, const std::vector<uint32_t>& triangles,
                      const std::vector<float>& base, uint32_t vertex_count, uint32_t target_count, float* out);
 
+// A node's local transform (matrix, or translation, rotation and scale),
+// column-major into m[16]; missing or malformed parts are the identity's.
+void node_local_matrix(const Json& node, double* m);
+
 // Points a target accessor at V x 3 floats: a sparse accessor (zeros
 // implied) where few vertices move, a plain bufferView otherwise.
 void set_target_data(Document* doc, Json& accessor, const float* data, uint32_t vertex_count);
