@@ -30,17 +30,7 @@ std::string gltfpack() { return std::string(DMC_SAMPLES_DIR) + "/../viewer-sampl
 
 using test::TempDir;
 
-int run(const std::string& args, std::string* out = nullptr) {
-  std::string cmd = std::string(DMC_CLI) + " " + args + " 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string text;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) text.append(buf, n);
-  int status = pclose(p);
-  if (out) *out = text;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using test::run;
 
 // An n x n grid whose last column is a seam: its vertices are copies of the
 // first column's (as a UV seam on a closed surface makes them), so the

@@ -27,17 +27,7 @@ std::string sample(const char* name) { return std::string(DMC_SAMPLES_DIR) + "/"
 
 using test::TempDir;
 
-int run(const std::string& args, std::string* out = nullptr) {
-  std::string cmd = std::string(DMC_CLI) + " " + args + " 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string text;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) text.append(buf, n);
-  int status = pclose(p);
-  if (out) *out = text;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using test::run;
 
 TEST(Gltf, EncodedFileLayout) {
   gltf::Document doc;

@@ -519,33 +519,6 @@ bool skin_frame(const Document& doc, const NodeTree& tree, const Json& node, Mat
   return true;
 }
 
-std::vector<Placed> place(const Document& doc, const std::vector<MorphFrames>& frames) {
-  NodeTree tree(doc.json);
-  const Json& nodes = member(doc.json, "nodes");
-  const Json& meshes = member(doc.json, "meshes");
-  std::vector<Placed> out;
-  for (const MorphFrames& f : frames) {
-    Placed p;
-    p.f = &f;
-    p.ordinal = int(out.size());
-    p.frame = to_mat4(f.transform);
-    if (f.mesh >= 0 && size_t(f.mesh) < meshes.size()) {
-      const Json& mesh = meshes[size_t(f.mesh)];
-      p.mesh_name = mesh.value("name", "");
-      for (const Json& n : member(member(mesh, "extras"), "targetNames"))
-        p.target_names.push_back(n.is_string() ? n.get<std::string>() : "");
-    }
-    for (size_t n = 0; n < nodes.size(); ++n)
-      if (nodes[n].value("mesh", -1) == f.mesh) {
-        p.node_name = nodes[n].value("name", "");
-        skin_frame(doc, tree, nodes[n], &p.frame);
-        break;
-      }
-    out.push_back(std::move(p));
-  }
-  return out;
-}
-
 std::vector<Placed> place(const std::vector<MorphFrames>& frames) {
   std::vector<Placed> out;
   for (const MorphFrames& f : frames) {
@@ -554,6 +527,30 @@ std::vector<Placed> place(const std::vector<MorphFrames>& frames) {
     p.ordinal = int(out.size());
     p.frame = to_mat4(f.transform);
     out.push_back(std::move(p));
+  }
+  return out;
+}
+
+// As above, with the names that break ties and, for skinned meshes, the
+// frame of their skin.
+std::vector<Placed> place(const Document& doc, const std::vector<MorphFrames>& frames) {
+  NodeTree tree(doc.json);
+  const Json& nodes = member(doc.json, "nodes");
+  const Json& meshes = member(doc.json, "meshes");
+  std::vector<Placed> out = place(frames);
+  for (Placed& p : out) {
+    const int mesh = p.f->mesh;
+    if (mesh >= 0 && size_t(mesh) < meshes.size()) {
+      p.mesh_name = meshes[size_t(mesh)].value("name", "");
+      for (const Json& n : member(member(meshes[size_t(mesh)], "extras"), "targetNames"))
+        p.target_names.push_back(n.is_string() ? n.get<std::string>() : "");
+    }
+    for (size_t n = 0; n < nodes.size(); ++n)
+      if (nodes[n].value("mesh", -1) == mesh) {
+        p.node_name = nodes[n].value("name", "");
+        skin_frame(doc, tree, nodes[n], &p.frame);
+        break;
+      }
   }
   return out;
 }
