@@ -2,6 +2,7 @@
 // the encoder's own figure), every strategy and cost decodes, determinism.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 
 #include "dmc/dmc_decode.h"
@@ -207,6 +208,55 @@ TEST(Codec, RejectsBadInput) {
   EncodeOptions o;
   o.error_pct = -1;
   EXPECT_FALSE(encode_morph(m, o, &s, nullptr).ok);
+}
+
+}  // namespace
+}  // namespace dmc
+
+namespace dmc {
+namespace {
+
+// dmc_decode_features hands out the factors of dmc_decode's output: the
+// documented sum over them in order gives the same bits, and short buffers
+// are refused before anything is written.
+TEST(Codec, FeaturesReconstructToDecodedTargets) {
+  MorphPrimitive m = load_sample("bending-tube.glb");
+  ASSERT_GT(m.vertex_count, 0u);
+  EncodeOptions o;
+  o.error_pct = 0.05;
+  std::vector<uint8_t> stream;
+  EncodeStats stats;
+  ASSERT_TRUE(encode_morph(m, o, &stream, &stats).ok);
+  std::vector<float> targets = decode(stream, m);
+  dmc_info info;
+  ASSERT_EQ(dmc_read_info(stream.data(), stream.size(), nullptr, &info, nullptr), DMC_OK);
+  const size_t V = info.vertex_count, T3 = 3 * size_t(info.target_count), N = info.basis_size;
+  ASSERT_GT(N, 0u);
+  std::vector<float> c(V * N, -1.0f), w(T3 * N, -1.0f), a(T3, -1.0f);
+  dmc_features f = {c.data(), c.size(), w.data(), w.size() - 1, a.data(), a.size()};
+  dmc_decode_params p = {};
+  p.indices = m.indices.data();
+  p.index_count = m.indices.size();
+  p.base_positions = m.base.data();
+  EXPECT_EQ(dmc_decode_features(stream.data(), stream.size(), &p, &f), DMC_ERR_BUFFER_TOO_SMALL);
+  EXPECT_EQ(c[0], -1.0f);
+  EXPECT_EQ(dmc_decode_features(stream.data(), stream.size(), &p, nullptr), DMC_ERR_INVALID_ARGUMENT);
+  f.basis_floats = w.size();
+  ASSERT_EQ(dmc_decode_features(stream.data(), stream.size(), &p, &f), DMC_OK) << p.error_detail;
+  size_t mismatches = 0;
+  for (size_t t = 0; t < T3 / 3; ++t)
+    for (size_t v = 0; v < V; ++v)
+      for (size_t i = 0; i < 3; ++i) {
+        const size_t r = 3 * t + i;
+        float acc = a[r];
+        for (size_t j = 0; j < N; ++j) acc = acc + c[v * N + j] * w[r * N + j];
+        uint32_t x, y;
+        std::memcpy(&x, &acc, 4);
+        std::memcpy(&y, &targets[(t * V + v) * 3 + i], 4);
+        mismatches += x != y;
+      }
+  EXPECT_EQ(mismatches, 0u);
+  for (float x : c) EXPECT_EQ(x, std::floor(x));
 }
 
 }  // namespace

@@ -146,6 +146,36 @@ typedef struct dmc_decode_params {
  */
 dmc_result dmc_decode(const void* data, size_t size, dmc_decode_params* params);
 
+/* Output of dmc_decode_features: the factors the targets are made of, for a
+ * caller that reconstructs them itself (for example in a vertex shader).
+ * Every buffer is the caller's; sizes in floats. With V, T, N from
+ * dmc_info:
+ *   features[v * N + j]        (V * N)   coefficient j of vertex v
+ *   basis[(3 * t + a) * N + j] (3T * N)  component j of target t, axis a
+ *   average[3 * t + a]         (3T)
+ * and dmc_decode's output is, in float32 with the products added in order
+ * j = 0 .. N-1:
+ *   targets[(t * V + v) * 3 + a] = average[3t + a] + sum_j features[v N + j] * basis[(3t + a) N + j]
+ * Features are integers (|value| <= 2^24, exact in float32). A buffer may be
+ * NULL only when its size would be 0. */
+typedef struct dmc_features {
+  float* features;
+  uint64_t feature_floats;
+  float* basis;
+  uint64_t basis_floats;
+  float* average;
+  uint64_t average_floats;
+} dmc_features;
+
+/**
+ * Decodes one stream to its factors instead of its targets: the same checks,
+ * limits and error codes as dmc_decode, which it equals up to the
+ * reconstruction; params->targets is not used. DMC_ERR_BUFFER_TOO_SMALL when
+ * a buffer of |out| is smaller than the stream needs.
+ */
+dmc_result dmc_decode_features(const void* data, size_t size, dmc_decode_params* params,
+                               dmc_features* out);
+
 /** A short English description of |result|; never NULL. */
 const char* dmc_result_string(dmc_result result);
 

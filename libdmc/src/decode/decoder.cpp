@@ -275,8 +275,16 @@ dmc_result finish(dmc_decode_params* p, const Error& e) {
   return e.code;
 }
 
+// Features, basis and average to the caller's buffers (dmc_decode_features).
+void copy_factors(const StreamHeader& h, const Scratch& s, dmc_features* f) {
+  const size_t V = h.vertex_count, T3 = 3 * size_t(h.target_count), N = h.basis_size;
+  for (size_t i = 0; i < V * N; ++i) f->features[i] = float(s.features[i]);
+  if (N) std::memcpy(f->basis, s.basis, T3 * N * sizeof(float));
+  std::memcpy(f->average, s.average, T3 * sizeof(float));
+}
+
 dmc_result decode_with_scratch(const uint8_t* data, const StreamHeader& h, Scratch& s,
-                               dmc_decode_params* p) {
+                               dmc_decode_params* p, dmc_features* factors) {
   Error err;
   const uint32_t V = h.vertex_count, T3 = 3 * h.target_count, N = h.basis_size;
   const uint8_t* sec[kSectionCount];
@@ -313,11 +321,13 @@ dmc_result decode_with_scratch(const uint8_t* data, const StreamHeader& h, Scrat
     }
     clock.lap(&timing.entropy_ns);
     if (!predict_features(h, s, recorder.count(), err)) return finish(p, err);
-    for (uint32_t v = 0; v < V; ++v)
-      for (uint32_t j = 0; j < N; ++j) s.features_t[size_t(j) * V + v] = float(s.features[size_t(v) * N + j]);
+    if (!factors)
+      for (uint32_t v = 0; v < V; ++v)
+        for (uint32_t j = 0; j < N; ++j) s.features_t[size_t(j) * V + v] = float(s.features[size_t(v) * N + j]);
     clock.lap(&timing.prediction_ns);
   }
-  reconstruct_targets(V, h.target_count, N, s.features_t, s.basis, s.average, p->targets);
+  if (factors) copy_factors(h, s, factors);
+  else reconstruct_targets(V, h.target_count, N, s.features_t, s.basis, s.average, p->targets);
   clock.lap(&timing.reconstruction_ns);
   if (p->timing) *p->timing = timing;
   return finish(p, err);
@@ -417,7 +427,19 @@ dmc_result dmc_read_info(const void* data, size_t size, const dmc_limits* limits
   return DMC_OK;
 }
 
-dmc_result dmc_decode(const void* data, size_t size, dmc_decode_params* p) {
+}  // extern "C"
+
+namespace dmc {
+namespace {
+
+bool factors_fit(const StreamHeader& h, const dmc_features* f) {
+  const uint64_t V = h.vertex_count, T3 = 3 * uint64_t(h.target_count), N = h.basis_size;
+  auto fits = [](const float* p, uint64_t have, uint64_t need) { return need == 0 || (p && have >= need); };
+  return fits(f->features, f->feature_floats, V * N) && fits(f->basis, f->basis_floats, T3 * N) &&
+         fits(f->average, f->average_floats, T3);
+}
+
+dmc_result decode_stream(const void* data, size_t size, dmc_decode_params* p, dmc_features* factors) {
   if (!p) return DMC_ERR_INVALID_ARGUMENT;
   p->error_detail = nullptr;
   if (!data) {
@@ -432,8 +454,9 @@ dmc_result dmc_decode(const void* data, size_t size, dmc_decode_params* p) {
     return r.code;
   }
   uint64_t out_floats = uint64_t(h.vertex_count) * h.target_count * 3;
-  if (!p->targets || p->target_floats < out_floats) {
-    p->error_detail = "target buffer missing or too small";
+  if (factors ? !factors_fit(h, factors) : (!p->targets || p->target_floats < out_floats)) {
+    p->error_detail = factors ? "feature, basis or average buffer missing or too small"
+                              : "target buffer missing or too small";
     return DMC_ERR_BUFFER_TOO_SMALL;
   }
   if (h.basis_size > 0) {
@@ -478,10 +501,27 @@ dmc_result dmc_decode(const void* data, size_t size, dmc_decode_params* p) {
   }
   Arena arena(block, size_t(need));
   Scratch s = reserve(arena, h);
-  dmc_result result = decode_with_scratch(bytes, h, s, p);
+  dmc_result result = decode_with_scratch(bytes, h, s, p, factors);
   arena.release();
   if (owned) std::free(block);
   return result;
+}
+
+}  // namespace
+}  // namespace dmc
+
+extern "C" {
+
+dmc_result dmc_decode(const void* data, size_t size, dmc_decode_params* p) {
+  return decode_stream(data, size, p, nullptr);
+}
+
+dmc_result dmc_decode_features(const void* data, size_t size, dmc_decode_params* p, dmc_features* out) {
+  if (!out) {
+    if (p) p->error_detail = "null feature output";
+    return DMC_ERR_INVALID_ARGUMENT;
+  }
+  return decode_stream(data, size, p, out);
 }
 
 const char* dmc_result_string(dmc_result r) {
