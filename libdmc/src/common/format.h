@@ -7,8 +7,10 @@
 namespace dmc {
 
 constexpr uint8_t kMagic[4] = {'D', 'M', 'C', 'F'};
-constexpr uint8_t kMajor = 1;
+// The version the encoder writes; the decoder also reads every 1.x stream.
+constexpr uint8_t kMajor = 2;
 constexpr uint8_t kMinor = 0;
+constexpr uint8_t kMajorV1 = 1;
 
 // Fixed header: magic(4) major(1) minor(1) flags(1) strategy(1) cost(1)
 // predictor(1) quant_bits_q8(i16) connectivity_hash(u32) base_hash(u32)
@@ -32,6 +34,12 @@ constexpr int kMaxExpBits = 26;
 // Counts are checked against this before anything is allocated.
 constexpr uint64_t kMaxDecisionsPerByte = 4096;
 constexpr uint64_t kCoderSlackBytes = 8;
+
+// Bitstream 2.x: no rANS symbol is coded with a probability above
+// 32753/32768 (section 4.2), so a byte carries at most ~12,100 symbols; and
+// N is at most 65535 so that a vertex's component count fits its escape.
+constexpr uint64_t kMaxSymbolsPerByte = 16384;
+constexpr uint32_t kMaxBasisV2 = 65535;
 
 // Predictor orders for average and basis channels.
 constexpr uint8_t kMaxTemporalOrder = 2;

@@ -18,12 +18,16 @@ struct IntModel {
 };
 
 inline int bit_length(uint32_t v) {
+#if defined(__GNUC__)
+  return v ? 32 - __builtin_clz(v) : 0;
+#else
   int n = 0;
   while (v) {
     ++n;
     v >>= 1;
   }
   return n;
+#endif
 }
 
 // |value| must be below 2^(kMaxExpBits + 1). Coder is RangeEncoder or

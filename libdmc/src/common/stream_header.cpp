@@ -18,6 +18,16 @@ bool holds(uint64_t section_bytes, uint64_t decisions) {
   return decisions <= kMaxDecisionsPerByte * (section_bytes + kCoderSlackBytes);
 }
 
+// The same for a 2.x rANS body, which is at least its 4-byte state and a
+// whole number of 16-bit words.
+bool holds2(uint64_t body_bytes, uint64_t symbols) {
+  return symbols <= kMaxSymbolsPerByte * (body_bytes + kCoderSlackBytes);
+}
+bool rans_body(uint64_t body_bytes) { return body_bytes >= 4 && body_bytes % 2 == 0; }
+
+ParseResult section_rules_v1(const StreamHeader* h);
+ParseResult section_rules_v2(const StreamHeader* h);
+
 // a * b, or UINT64_MAX when it does not fit: a caller may raise the limits
 // far enough for the products below to overflow.
 uint64_t saturating_mul(uint64_t a, uint64_t b) {
@@ -38,7 +48,8 @@ ParseResult parse_header(const uint8_t* data, size_t size, const dmc_limits& lim
   ByteReader r(data + 4, size - 4);
   h->major = r.u8();
   h->minor = r.u8();
-  if (h->major != kMajor) return fail(DMC_ERR_UNSUPPORTED_VERSION, "unknown major version");
+  if (h->major != kMajor && h->major != kMajorV1)
+    return fail(DMC_ERR_UNSUPPORTED_VERSION, "unknown major version");
   h->flags = r.u8();
   h->strategy = r.u8();
   h->cost = r.u8();
@@ -69,6 +80,7 @@ ParseResult parse_header(const uint8_t* data, size_t size, const dmc_limits& lim
   if (T == 0) return fail(DMC_ERR_CORRUPT, "stream has no targets");
   if (N > 3 * T) return fail(DMC_ERR_CORRUPT, "basis size exceeds 3 x targets");
   if (V == 0 && N > 0) return fail(DMC_ERR_CORRUPT, "basis without vertices");
+  if (h->major >= 2 && N > kMaxBasisV2) return fail(DMC_ERR_CORRUPT, "basis size above 65535");
   const uint64_t output = saturating_mul(V * T, 12);  // V, T < 2^32
   if (output == UINT64_MAX || output > lim.max_output_bytes)
     return fail(DMC_ERR_LIMIT, "output size above limit");
@@ -88,6 +100,13 @@ ParseResult parse_header(const uint8_t* data, size_t size, const dmc_limits& lim
     return fail(DMC_ERR_CORRUPT, "checksum mismatch: the stream is damaged");
 #endif
 
+  return h->major == kMajorV1 ? section_rules_v1(h) : section_rules_v2(h);
+}
+
+namespace {
+
+ParseResult section_rules_v1(const StreamHeader* h) {
+  const uint64_t V = h->vertex_count, T = h->target_count, N = h->basis_size;
   const uint32_t* sz = h->section_size;
   if (sz[kAverage] < 5) return fail(DMC_ERR_CORRUPT, "average section too short");
   if (!holds(sz[kAverage] - 5, 3 * T))
@@ -108,6 +127,33 @@ ParseResult parse_header(const uint8_t* data, size_t size, const dmc_limits& lim
     return fail(DMC_ERR_CORRUPT, "flags missing for an optimised traversal");
   return {DMC_OK, nullptr};
 }
+
+ParseResult section_rules_v2(const StreamHeader* h) {
+  const uint64_t V = h->vertex_count, T = h->target_count, N = h->basis_size;
+  const uint32_t* sz = h->section_size;
+  if (sz[kAverage] < 5 || !rans_body(sz[kAverage] - 5))
+    return fail(DMC_ERR_CORRUPT, "average section too short or of odd length");
+  if (!holds2(sz[kAverage] - 5, 3 * T))
+    return fail(DMC_ERR_CORRUPT, "average section too short for its values");
+  if (N == 0) {
+    if (sz[kBasis] || sz[kFlags] || sz[kResiduals])
+      return fail(DMC_ERR_CORRUPT, "sections present without a basis");
+    return {DMC_OK, nullptr};
+  }
+  if (sz[kBasis] < 5 * N || !rans_body(sz[kBasis] - 5 * N))
+    return fail(DMC_ERR_CORRUPT, "basis section too short or of odd length");
+  if (!holds2(sz[kBasis] - 5 * N, 3 * T * N))
+    return fail(DMC_ERR_CORRUPT, "basis section too short for its values");
+  if (!rans_body(sz[kResiduals])) return fail(DMC_ERR_CORRUPT, "residual section too short or of odd length");
+  if (!holds2(sz[kResiduals], V)) return fail(DMC_ERR_CORRUPT, "residual section too short for its vertices");
+  if (h->strategy == kS0 && sz[kFlags] != 0)
+    return fail(DMC_ERR_CORRUPT, "flags present for the fixed traversal");
+  if (h->strategy != kS0 && !rans_body(sz[kFlags]))
+    return fail(DMC_ERR_CORRUPT, "flags missing or of odd length for an optimised traversal");
+  return {DMC_OK, nullptr};
+}
+
+}  // namespace
 
 void write_header(const StreamHeader& h, std::vector<uint8_t>& out) {
   out.insert(out.end(), kMagic, kMagic + 4);

@@ -11,6 +11,7 @@
 
 #include "format.h"
 #include "int_coder.h"
+#include "token_coder.h"
 
 namespace dmc {
 
@@ -27,15 +28,27 @@ inline int64_t temporal_prediction(const int32_t* values, uint32_t index, int or
   return 2 * prev - values[index - 6];
 }
 
+// Bitstream 2.x: the same contexts over rANS tokens.
+struct TemporalModels2 {
+  SymbolModel bucket[kMagnitudeBuckets];
+  BitModel sign[kMagnitudeBuckets];
+  uint32_t mean = 16;
+  TemporalModels2() {
+    for (int b = 0; b < kMagnitudeBuckets; ++b) bucket[b] = SymbolModel(bucket_centre(b));
+  }
+};
+
 struct TemporalState {
   int32_t last[3] = {0, 0, 0};
   int32_t previous = 0;
-  int context(const TemporalModels& m, uint32_t i) const {
+  template <typename Models>
+  int context(const Models& m, uint32_t i) const {
     uint64_t e = (uint64_t(m.mean) + 32 * uint64_t(magnitude(last[i % 3])) +
                   16 * uint64_t(magnitude(previous))) / 4;
     return magnitude_bucket(e);
   }
-  void update(TemporalModels& m, uint32_t i, int32_t r) {
+  template <typename Models>
+  void update(Models& m, uint32_t i, int32_t r) {
     m.mean = update_mean(m.mean, r);
     last[i % 3] = r;
     previous = r;
@@ -70,6 +83,33 @@ inline bool decode_temporal(RangeDecoder& dec, TemporalModels& models, int32_t* 
     st.update(models, i, r);
   }
   return true;
+}
+
+inline bool encode_temporal2(RansEncoder& enc, TemporalModels2& models, const int32_t* values, uint32_t count,
+                             int order) {
+  TemporalState st;
+  for (uint32_t i = 0; i < count; ++i) {
+    int64_t r = int64_t(values[i]) - temporal_prediction(values, i, order);
+    if (r > kMaxCodedMagnitude * 4 || r < -kMaxCodedMagnitude * 4) return false;
+    const int c = st.context(models, i);
+    put_token_int(enc, models.bucket[c], models.sign[c], int32_t(r));
+    st.update(models, i, int32_t(r));
+  }
+  return true;
+}
+
+inline bool decode_temporal2(RansDecoder& dec, TemporalModels2& models, int32_t* values, uint32_t count, int order) {
+  TemporalState st;
+  bool bad = false;
+  for (uint32_t i = 0; i < count; ++i) {
+    const int c = st.context(models, i);
+    int32_t r = get_token_int(dec, models.bucket[c], models.sign[c], bad);
+    int64_t v = temporal_prediction(values, i, order) + r;
+    if (v > kMaxCodedMagnitude || v < -kMaxCodedMagnitude) return false;
+    values[i] = int32_t(v);
+    st.update(models, i, r);
+  }
+  return !bad;
 }
 
 }  // namespace dmc

@@ -13,6 +13,7 @@
 #include "../common/int_coder.h"
 #include "../common/mesh_adjacency.h"
 #include "../common/prediction.h"
+#include "../common/rans_coder.h"
 #include "../common/reconstruct.h"
 #include "../common/residual_coder.h"
 #include "../common/stream_header.h"
@@ -41,9 +42,15 @@ struct Scratch {
   uint8_t* basis_order;    // N
   uint8_t* offers;         // V
   uint32_t* means;         // N
-  IntModel* seed_models;   // N
+  IntModel* seed_models;   // N (1.x)
   ResidualModels* residual_models;
   TemporalModels* temporal;
+  // 2.x
+  uint32_t* counts;        // V: coded components per vertex
+  SymbolModel* seed_tokens;  // N
+  BitModel* seed_signs;      // N
+  ResidualModels2* residual_models2;
+  TemporalModels2* temporal2;
 };
 
 Scratch reserve(Arena& a, const StreamHeader& h) {
@@ -69,6 +76,12 @@ Scratch reserve(Arena& a, const StreamHeader& h) {
   s.seed_models = a.alloc<IntModel>(N);
   s.residual_models = a.alloc<ResidualModels>(1);
   s.temporal = a.alloc<TemporalModels>(1);
+  const bool v2 = h.major >= 2;
+  s.counts = a.alloc<uint32_t>(v2 && N ? V : 0);
+  s.seed_tokens = a.alloc<SymbolModel>(v2 ? N : 0);
+  s.seed_signs = a.alloc<BitModel>(v2 ? N : 0);
+  s.residual_models2 = a.alloc<ResidualModels2>(v2 ? 1 : 0);
+  s.temporal2 = a.alloc<TemporalModels2>(v2 ? 1 : 0);
   return s;
 }
 
@@ -107,8 +120,24 @@ bool decode_average(const uint8_t* p, uint32_t size, uint32_t T3, Scratch& s, Er
   return true;
 }
 
-bool decode_basis(const uint8_t* p, uint32_t size, uint32_t T3, uint32_t N, Scratch& s,
-                  Error& err) {
+// The 2.x sections: the same layout with rANS bodies.
+bool decode_average2(const uint8_t* p, uint32_t size, uint32_t T3, Scratch& s, Error& err) {
+  ByteReader r(p, size);
+  float step = r.f32();
+  uint8_t order = r.u8();
+  if (!valid_step(step)) return err.set(DMC_ERR_CORRUPT, "average step is not a positive number");
+  if (order > kMaxTemporalOrder) return err.set(DMC_ERR_CORRUPT, "unknown average predictor");
+  RansDecoder dec(r.cursor(), r.remaining());
+  reset_models(s.temporal2, 1);
+  if (!decode_temporal2(dec, *s.temporal2, s.average_int, T3, order))
+    return err.set(DMC_ERR_CORRUPT, "average value out of range");
+  if (!dec.exhausted_exactly())
+    return err.set(DMC_ERR_CORRUPT, "average section length does not match its data");
+  for (uint32_t i = 0; i < T3; ++i) s.average[i] = float(s.average_int[i]) * step;
+  return true;
+}
+
+bool decode_basis(const uint8_t* p, uint32_t size, uint32_t T3, uint32_t N, bool v2, Scratch& s, Error& err) {
   ByteReader r(p, size);
   for (uint32_t j = 0; j < N; ++j) {
     s.basis_step[j] = r.f32();
@@ -118,15 +147,23 @@ bool decode_basis(const uint8_t* p, uint32_t size, uint32_t T3, uint32_t N, Scra
     if (s.basis_order[j] > kMaxTemporalOrder)
       return err.set(DMC_ERR_CORRUPT, "unknown basis predictor");
   }
-  RangeDecoder dec(r.cursor(), r.remaining());
-  reset_models(s.temporal, 1);
+  RangeDecoder dec;
+  RansDecoder dec2;
+  if (v2) {
+    dec2.init(r.cursor(), r.remaining());
+    reset_models(s.temporal2, 1);
+  } else {
+    dec.init(r.cursor(), r.remaining());
+    reset_models(s.temporal, 1);
+  }
   for (uint32_t j = 0; j < N; ++j) {
-    if (!decode_temporal(dec, *s.temporal, s.basis_int, T3, s.basis_order[j]))
-      return err.set(DMC_ERR_CORRUPT, "basis value out of range");
+    const bool ok = v2 ? decode_temporal2(dec2, *s.temporal2, s.basis_int, T3, s.basis_order[j])
+                       : decode_temporal(dec, *s.temporal, s.basis_int, T3, s.basis_order[j]);
+    if (!ok) return err.set(DMC_ERR_CORRUPT, "basis value out of range");
     for (uint32_t i = 0; i < T3; ++i)
       s.basis[size_t(i) * N + j] = float(s.basis_int[i]) * s.basis_step[j];
   }
-  if (!dec.exhausted_exactly())
+  if (!(v2 ? dec2.exhausted_exactly() : dec.exhausted_exactly()))
     return err.set(DMC_ERR_CORRUPT, "basis section length does not match its data");
   return true;
 }
@@ -144,8 +181,14 @@ struct Event {
 // order in which vertices are reached.
 class TraversalRecorder {
  public:
-  TraversalRecorder(const StreamHeader& h, Scratch& s, const float* base, RangeDecoder* flags)
-      : s0_(h.strategy == kS0), geometric_(h.predictor == kPredGeometric), s_(s), base_(base), flags_(flags) {
+  TraversalRecorder(const StreamHeader& h, Scratch& s, const float* base, RangeDecoder* flags, RansDecoder* flags2)
+      : s0_(h.strategy == kS0),
+        geometric_(h.predictor == kPredGeometric),
+        v2_(h.major >= 2),
+        s_(s),
+        base_(base),
+        flags_(flags),
+        flags2_(flags2) {
     for (BitModel& m : flag_models_) m = BitModel();
     std::memset(s.offers, 0, h.vertex_count);
   }
@@ -158,7 +201,8 @@ class TraversalRecorder {
   bool flag(const Gate& g) {
     if (s0_) return true;
     uint8_t& offers = s_.offers[g.v4];
-    int bit = flags_->decode(flag_models_[offers < 2 ? offers : 2]);
+    BitModel& m = flag_models_[offers < 2 ? offers : 2];
+    int bit = v2_ ? flags2_->bit(m) : flags_->decode(m);
     if (!bit && offers < 255) ++offers;
     return bit != 0;
   }
@@ -180,10 +224,11 @@ class TraversalRecorder {
     s_.events[count_++] = e;
   }
 
-  bool s0_, geometric_;
+  bool s0_, geometric_, v2_;
   Scratch& s_;
   const float* base_;
   RangeDecoder* flags_;
+  RansDecoder* flags2_;
   BitModel flag_models_[3];
   uint32_t count_ = 0;
 };
@@ -216,6 +261,50 @@ bool decode_residuals(const StreamHeader& h, Scratch& s, uint32_t events, RangeD
     decode_gate_residuals(dec, *s.residual_models, s.means, s.residuals + size_t(e.a) * N,
                           s.residuals + size_t(e.b) * N, s.residuals + size_t(e.c) * N, res, N);
   }
+  return true;
+}
+
+// Stage B of 2.x: a component count per gate vertex, then its coded
+// components.
+bool decode_residuals2(const StreamHeader& h, Scratch& s, uint32_t events, RansDecoder& dec, Error& err) {
+  const uint32_t N = h.basis_size, V = h.vertex_count;
+  const int ref_bits = reference_bits(V);
+  reset_models(s.seed_tokens, N);
+  reset_models(s.seed_signs, N);
+  reset_models(s.residual_models2, 1);
+  ResidualModels2& m = *s.residual_models2;
+  for (uint32_t j = 0; j < N; ++j) s.means[j] = 16;
+  bool bad = false;
+  for (uint32_t i = 0; i < events; ++i) {
+    Event& e = s.events[i];
+    int32_t* res = s.residuals + size_t(e.v) * N;
+    if (!e.gate) {
+      if (e.n == 0 && dec.bit(m.reference)) {
+        uint32_t ref = ref_bits > 16 ? dec.raw(ref_bits - 16) << 16 : 0;
+        ref |= dec.raw(ref_bits > 16 ? 16 : ref_bits);
+        if (ref >= V || s.order[ref] >= i) return err.set(DMC_ERR_CORRUPT, "reference vertex not yet decoded");
+        e.a = ref;
+        e.n = 1;
+      }
+      int32_t* out = s.features + size_t(e.v) * N;
+      for (uint32_t j = 0; j < N; ++j) {
+        out[j] = get_token_int(dec, s.seed_tokens[j], s.seed_signs[j], bad);
+        res[j] = 0;
+      }
+      s.counts[e.v] = 0;
+      continue;
+    }
+    const uint32_t predicted = count_prediction(s.counts[e.a], s.counts[e.b], s.counts[e.c]);
+    const int c = count_class(predicted);
+    const int64_t groups = int64_t(predicted) + get_token_int(dec, m.count[c], m.count_sign[c], bad);
+    if (groups < 0 || groups > (N + kCountGroup - 1) / kCountGroup)
+      return err.set(DMC_ERR_CORRUPT, "component group count outside 0 .. ceil(N / 8)");
+    const uint32_t count = coded_components(uint32_t(groups), N);
+    s.counts[e.v] = uint32_t(groups);
+    decode_gate_residuals2(dec, m, s.means, s.residuals + size_t(e.a) * N, s.residuals + size_t(e.b) * N,
+                           s.residuals + size_t(e.c) * N, res, count, N, bad);
+  }
+  if (bad) return err.set(DMC_ERR_CORRUPT, "residual exponent above 26");
   return true;
 }
 
@@ -295,8 +384,10 @@ dmc_result decode_with_scratch(const uint8_t* data, const StreamHeader& h, Scrat
   }
   dmc_decode_timing timing = {};
   Clock clock(p->timing != nullptr);
-  if (!decode_average(sec[kAverage], h.section_size[kAverage], T3, s, err)) return finish(p, err);
-  if (N > 0 && !decode_basis(sec[kBasis], h.section_size[kBasis], T3, N, s, err)) return finish(p, err);
+  const bool v2 = h.major >= 2;
+  if (!(v2 ? decode_average2 : decode_average)(sec[kAverage], h.section_size[kAverage], T3, s, err))
+    return finish(p, err);
+  if (N > 0 && !decode_basis(sec[kBasis], h.section_size[kBasis], T3, N, v2, s, err)) return finish(p, err);
   clock.lap(&timing.basis_ns);
   if (N > 0) {
     Adjacency adj;
@@ -304,18 +395,26 @@ dmc_result decode_with_scratch(const uint8_t* data, const StreamHeader& h, Scrat
       err.set(DMC_ERR_INVALID_ARGUMENT, "triangle index out of range");
       return finish(p, err);
     }
-    RangeDecoder flags, residuals(sec[kResiduals], h.section_size[kResiduals]);
-    if (h.strategy != kS0) flags.init(sec[kFlags], h.section_size[kFlags]);
-    TraversalRecorder recorder(h, s, p->base_positions, &flags);
+    RangeDecoder flags, residuals;
+    RansDecoder flags2, residuals2;
+    if (v2) residuals2.init(sec[kResiduals], h.section_size[kResiduals]);
+    else residuals.init(sec[kResiduals], h.section_size[kResiduals]);
+    if (h.strategy != kS0) {
+      if (v2) flags2.init(sec[kFlags], h.section_size[kFlags]);
+      else flags.init(sec[kFlags], h.section_size[kFlags]);
+    }
+    TraversalRecorder recorder(h, s, p->base_positions, &flags, &flags2);
     Traversal<TraversalRecorder> walk(adj, s.traversal);
     walk.run(recorder);
-    if (h.strategy != kS0 && !flags.exhausted_exactly()) {
+    if (h.strategy != kS0 && !(v2 ? flags2.exhausted_exactly() : flags.exhausted_exactly())) {
       err.set(DMC_ERR_CORRUPT, "flag section length does not match its data");
       return finish(p, err);
     }
     clock.lap(&timing.traversal_ns);
-    if (!decode_residuals(h, s, recorder.count(), residuals, err)) return finish(p, err);
-    if (!residuals.exhausted_exactly()) {
+    if (!(v2 ? decode_residuals2(h, s, recorder.count(), residuals2, err)
+             : decode_residuals(h, s, recorder.count(), residuals, err)))
+      return finish(p, err);
+    if (!(v2 ? residuals2.exhausted_exactly() : residuals.exhausted_exactly())) {
       err.set(DMC_ERR_CORRUPT, "residual section length does not match its data");
       return finish(p, err);
     }

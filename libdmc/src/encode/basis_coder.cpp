@@ -53,10 +53,10 @@ CodedBasis code_basis(const Pca& pca, uint32_t n, double q, double average_step,
   put_f32(out.average_section, avg_step);
   put_u8(out.average_section, uint8_t(order));
   {
-    RangeEncoder enc(&out.average_section);
-    TemporalModels models;
-    encode_temporal(enc, models, ints.data(), D, order);
-    enc.finish();
+    RansEncoder enc;
+    TemporalModels2 models;
+    encode_temporal2(enc, models, ints.data(), D, order);
+    enc.finish(&out.average_section);
   }
   out.average.resize(D);
   for (uint32_t r = 0; r < D; ++r) out.average[r] = float(ints[r]) * avg_step;
@@ -72,10 +72,10 @@ CodedBasis code_basis(const Pca& pca, uint32_t n, double q, double average_step,
     put_u8(out.basis_section, uint8_t(best_order(comp[j], &shared)));
     for (uint32_t r = 0; r < D; ++r) out.basis[size_t(r) * n + j] = float(comp[j][r]) * step;
   }
-  RangeEncoder enc(&out.basis_section);
-  TemporalModels models;  // one adaptive context for the whole section
-  for (uint32_t j = 0; j < n; ++j) encode_temporal(enc, models, comp[j].data(), D, out.basis_section[5 * j + 4]);
-  enc.finish();
+  RansEncoder enc;
+  TemporalModels2 models;  // one adaptive context for the whole section
+  for (uint32_t j = 0; j < n; ++j) encode_temporal2(enc, models, comp[j].data(), D, out.basis_section[5 * j + 4]);
+  enc.finish(&out.basis_section);
   return out;
 }
 

@@ -4,6 +4,7 @@
 #include "../common/int_coder.h"
 #include "../common/prediction.h"
 #include "../common/range_coder.h"
+#include "../common/rans_coder.h"
 #include "../common/residual_coder.h"
 #include "../common/traversal.h"
 
@@ -11,14 +12,77 @@ namespace dmc {
 
 namespace {
 
+// The 2.x flag and residual sections, written as the walk below decides
+// each vertex (its 1.0 models still price the rate-distortion choices).
+class Writer2 {
+ public:
+  Writer2(uint32_t V, uint32_t N)
+      : N_(N), ref_bits_(reference_bits(V)), seed_tokens_(N), seed_signs_(N), mean_(N, 16), counts_(V, 0) {}
+
+  void flag(int context, int bit) { flags_.put_bit(flag_models_[context], bit); }
+
+  // |may_refer|: the vertex had no known neighbour, so a reference flag is coded.
+  void seed(uint32_t v, bool may_refer, uint32_t ref, const int32_t* values) {
+    if (may_refer) {
+      res_.put_bit(models_.reference, ref != kNone);
+      if (ref != kNone) {
+        if (ref_bits_ > 16) res_.put_raw(ref >> 16, ref_bits_ - 16);
+        res_.put_raw(ref & 0xFFFF, ref_bits_ > 16 ? 16 : ref_bits_);
+      }
+    }
+    for (uint32_t j = 0; j < N_; ++j) put_token_int(res_, seed_tokens_[j], seed_signs_[j], values[j]);
+    counts_[v] = 0;
+  }
+
+  void gate(uint32_t v, uint32_t v1, uint32_t v2, uint32_t v3, const int32_t* stored) {
+    const int32_t *r1 = stored + size_t(v1) * N_, *r2 = stored + size_t(v2) * N_, *r3 = stored + size_t(v3) * N_;
+    const int32_t* r = stored + size_t(v) * N_;
+    uint32_t count = N_;
+    while (count > 0 && r[count - 1] == 0) --count;
+    const uint32_t groups = (count + kCountGroup - 1) / kCountGroup;
+    count = coded_components(groups, N_);
+    const uint32_t predicted = count_prediction(counts_[v1], counts_[v2], counts_[v3]);
+    const int c = count_class(predicted);
+    put_token_int(res_, models_.count[c], models_.count_sign[c], int32_t(groups) - int32_t(predicted));
+    counts_[v] = groups;
+    uint64_t scaled = 0;
+    for (uint32_t j = 0; j < count; ++j) {
+      const int g = component_group(j);
+      const uint64_t x = expected_magnitude(mean_[j], r1[j], r2[j], r3[j], scaled);
+      put_token_int(res_, models_.magnitude[g][magnitude_bucket(x)], models_.sign[g][sign_context(r1[j], r2[j], r3[j])],
+                    r[j]);
+      scaled = r[j] == 0 ? 0 : rescaled(magnitude(r[j]), mean_[j + 1 < count ? j + 1 : j], mean_[j]);
+      mean_[j] = update_mean(mean_[j], r[j]);
+    }
+  }
+
+  void finish(std::vector<uint8_t>* flags, std::vector<uint8_t>* residuals, bool with_flags) const {
+    if (with_flags) flags_.finish(flags);
+    res_.finish(residuals);
+  }
+
+  static constexpr uint32_t kNone = UINT32_MAX;
+
+ private:
+  uint32_t N_;
+  int ref_bits_;
+  RansEncoder flags_, res_;
+  ResidualModels2 models_;
+  BitModel flag_models_[3];
+  std::vector<SymbolModel> seed_tokens_;
+  std::vector<BitModel> seed_signs_;
+  std::vector<uint32_t> mean_, counts_;
+};
+
 // Mirror of the decoder's FeatureDecoder: every call writes what the decoder
 // will read at the same point of the same traversal. Coder is RangeEncoder,
 // or BitCost to measure a plan without writing it.
 template <typename Coder>
 class FeatureEncoder {
  public:
-  FeatureEncoder(const StreamPlan& p, const uint8_t* known, Coder* flags, Coder* residuals)
-      : N_(p.header.basis_size),
+  FeatureEncoder(const StreamPlan& p, const uint8_t* known, Coder* flags, Coder* residuals, Writer2* out2)
+      : out2_(out2),
+        N_(p.header.basis_size),
         V_(p.header.vertex_count),
         s0_(p.header.strategy == kS0),
         geometric_(p.header.predictor == kPredGeometric),
@@ -42,8 +106,10 @@ class FeatureEncoder {
 
   void seed(uint32_t v, const uint32_t* known, int n) {
     const int32_t* rows[2] = {n > 0 ? row(known[0]) : nullptr, n > 1 ? row(known[1]) : nullptr};
+    const bool may_refer = n == 0;
+    uint32_t ref = kNone;
     if (n == 0) {
-      uint32_t ref = best_reference(v);
+      ref = best_reference(v);
       res_->encode(models_.reference, ref != kNone);
       if (ref != kNone) {
         res_->encode_direct(ref, ref_bits_);
@@ -51,8 +117,12 @@ class FeatureEncoder {
         n = 1;
       }
     }
-    for (uint32_t j = 0; j < N_; ++j)
-      encode_int(*res_, seed_models_[j], int32_t(row(v)[j] - seed_prediction(rows, n, j)));
+    seed_values_.resize(N_);
+    for (uint32_t j = 0; j < N_; ++j) {
+      seed_values_[j] = int32_t(row(v)[j] - seed_prediction(rows, n, j));
+      encode_int(*res_, seed_models_[j], seed_values_[j]);
+    }
+    if (out2_) out2_->seed(v, may_refer, ref, seed_values_.data());
     known_list_.push_back(v);
   }
 
@@ -61,6 +131,7 @@ class FeatureEncoder {
     int bit = chosen_[g.v4] == g.code;
     uint8_t& offers = offers_[g.v4];
     flags_->encode(flag_models_[offers < 2 ? offers : 2], bit);
+    if (out2_) out2_->flag(offers < 2 ? offers : 2, bit);
     if (!bit && offers < 255) ++offers;
     return bit != 0;
   }
@@ -85,6 +156,7 @@ class FeatureEncoder {
       res[j] = r;
       contexts_.absorb(j, r);
     }
+    if (out2_) out2_->gate(g.v4, g.v1, g.v2, g.v3, stored_.data());
     known_list_.push_back(g.v4);
   }
 
@@ -139,6 +211,9 @@ class FeatureEncoder {
     return best_ref;
   }
 
+  static constexpr uint32_t kNone = Writer2::kNone;
+  Writer2* out2_;
+  std::vector<int32_t> seed_values_;
   uint32_t N_, V_;
   bool s0_, geometric_;
   int ref_bits_;
@@ -182,10 +257,10 @@ struct TraversalBuffers {
 };
 
 template <typename Coder>
-void walk_features(const StreamPlan& plan, Coder* flags, Coder* residuals) {
+void walk_features(const StreamPlan& plan, Coder* flags, Coder* residuals, Writer2* out2 = nullptr) {
   const Adjacency& adj = *plan.adjacency;
   TraversalBuffers buffers(adj);
-  FeatureEncoder<Coder> fe(plan, buffers.known.data(), flags, residuals);
+  FeatureEncoder<Coder> fe(plan, buffers.known.data(), flags, residuals, out2);
   Traversal<FeatureEncoder<Coder>> walk(adj, buffers.storage());
   walk.run(fe);
 }
@@ -206,10 +281,10 @@ std::vector<uint8_t> write_stream(StreamPlan plan) {
   h.flags = 0;
   std::vector<uint8_t> flags, residuals;
   if (h.basis_size > 0) {
-    RangeEncoder fenc(&flags), renc(&residuals);
-    walk_features(plan, &fenc, &renc);
-    if (h.strategy != kS0) fenc.finish();
-    renc.finish();
+    BitCost fcost, rcost;
+    Writer2 out2(h.vertex_count, h.basis_size);
+    walk_features(plan, &fcost, &rcost, &out2);
+    out2.finish(&flags, &residuals, h.strategy != kS0);
   }
   const CodedBasis& b = *plan.basis;
   h.section_size[kAverage] = uint32_t(b.average_section.size());
