@@ -34,7 +34,7 @@ dmc_limits defaults() {
 // A sealed stream with this header and |body| bytes of sections (zeros);
 // section sizes as given.
 std::vector<uint8_t> stream_with(StreamHeader h) {
-  h.major = kMajor;
+  h.major = kMajorV1;
   std::vector<uint8_t> s;
   write_header(h, s);
   uint64_t body = 0;
@@ -245,7 +245,7 @@ TEST(Limits, RaisedCapsDoNotOverflow) {
 std::vector<uint8_t> hostile_but_valid() {
   const uint32_t V = 87381, T = 4096, N = 4;
   StreamHeader h;
-  h.major = kMajor;
+  h.major = kMajorV1;
   h.strategy = kS0;
   h.cost = 1;
   h.vertex_count = V;

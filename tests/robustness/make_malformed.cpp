@@ -162,7 +162,7 @@ std::vector<uint8_t> join(Parts p, bool seal = true) {
 std::vector<uint8_t> synthetic(uint32_t V, uint32_t M, uint32_t T, uint32_t N, uint8_t strategy,
                                std::vector<uint32_t> sizes, uint32_t present = UINT32_MAX) {
   StreamHeader h;
-  h.major = kMajor;
+  h.major = kMajorV1;
   h.strategy = strategy;
   h.cost = 1;
   h.predictor = 0;
@@ -229,7 +229,7 @@ std::vector<uint8_t> isolated_stream(uint32_t V, uint32_t N, const std::vector<i
                                      const std::vector<int32_t>& seeds) {
   const uint32_t T = 1;
   Parts p;
-  p.h.major = kMajor;
+  p.h.major = kMajorV1;
   p.h.strategy = kS0;
   p.h.cost = 1;
   p.h.predictor = kPredParallelogram;
@@ -317,8 +317,9 @@ int main(int argc, char** argv) {
   add("bad-magic", patched(valid, 3, 'G'), "DMC_ERR_BAD_MAGIC", "wrong magic");
   add("bad-magic-glb", patched(patched(patched(patched(valid, 0, 'g'), 1, 'l'), 2, 'T'), 3, 'F'),
       "DMC_ERR_BAD_MAGIC", "wrong magic (a GLB)");
-  add("major-0", patched(valid, 4, 0), "DMC_ERR_UNSUPPORTED_VERSION", "major other than 1");
-  add("major-2", patched(valid, 4, 2), "DMC_ERR_UNSUPPORTED_VERSION", "major other than 1");
+  add("major-0", patched(valid, 4, 0), "DMC_ERR_UNSUPPORTED_VERSION", "major other than 1 or 2");
+  add("major-2", patched(valid, 4, 2), "DMC_ERR_CORRUPT",
+      "a 1.0 stream relabelled major 2 is read by 2.0 rules (section sizes of rANS bodies): corrupt");
   add("minor-9", patched(valid, 5, 9), "DMC_OK", "control: any minor of major 1 is accepted");
   add("flags-1", patched(valid, 6, 1), "DMC_ERR_CORRUPT", "flags not 0");
   add("flags-128", patched(valid, 6, 0x80), "DMC_ERR_CORRUPT", "flags not 0");

@@ -7,10 +7,8 @@ namespace dmc {
 
 namespace {
 
-// W vertices at a time, the x, y and z rows of two targets at once: six
-// accumulators that stay in registers while the N components stream by.
+// Sixteen vertices at a time, the x, y and z rows of two targets at once.
 typedef float v8 __attribute__((vector_size(32)));
-typedef float v16 __attribute__((vector_size(64)));
 
 #if defined(__GNUC__)
 #define DMC_INLINE inline __attribute__((always_inline))
@@ -63,67 +61,75 @@ DMC_INLINE void store_interleaved(float* o, const Vec& x, const Vec& y, const Ve
 }
 #endif
 
-// Vertices [v0, v1) in blocks of Width (v1 - v0 a multiple of Width).
-template <typename Vec, uint32_t Width>
-DMC_INLINE void blocks(uint32_t v0, uint32_t v1, uint32_t V, uint32_t T, uint32_t N, const float* Ct, const float* W,
-                       const float* A, float* out) {
-  uint32_t t = 0;
-  for (; t + 2 <= T; t += 2) {
-    const float* w0 = W + size_t(3 * t) * N;
-    const float* w1 = w0 + size_t(3) * N;
-    for (uint32_t v = v0; v < v1; v += Width) {
-      Vec x0 = Vec{} + A[3 * t], y0 = Vec{} + A[3 * t + 1], z0 = Vec{} + A[3 * t + 2];
-      Vec x1 = Vec{} + A[3 * t + 3], y1 = Vec{} + A[3 * t + 4], z1 = Vec{} + A[3 * t + 5];
-      const float* c = Ct + v;
-      for (uint32_t j = 0; j < N; ++j, c += V) {
-        Vec cj;
-        load(&cj, c);
-        x0 += cj * w0[j];
-        y0 += cj * w0[N + j];
-        z0 += cj * w0[2 * N + j];
-        x1 += cj * w1[j];
-        y1 += cj * w1[N + j];
-        z1 += cj * w1[2 * N + j];
-      }
-      store_interleaved<Vec, Width>(out + (size_t(t) * V + v) * 3, x0, y0, z0);
-      store_interleaved<Vec, Width>(out + (size_t(t + 1) * V + v) * 3, x1, y1, z1);
-    }
+// Sixteen vertices' x, y, z (two vectors each) to 48 interleaved floats,
+// or the first |valid| vertices of them.
+DMC_INLINE void store_block(float* o, const v8& xa, const v8& ya, const v8& za, const v8& xb, const v8& yb,
+                            const v8& zb, uint32_t valid) {
+  if (valid == kFeatureBlock) {
+    store_interleaved<v8, 8>(o, xa, ya, za);
+    store_interleaved<v8, 8>(o + 24, xb, yb, zb);
+    return;
   }
-  for (; t < T; ++t) {
-    const float* w0 = W + size_t(3 * t) * N;
-    for (uint32_t v = v0; v < v1; v += Width) {
-      Vec x0 = Vec{} + A[3 * t], y0 = Vec{} + A[3 * t + 1], z0 = Vec{} + A[3 * t + 2];
-      const float* c = Ct + v;
-      for (uint32_t j = 0; j < N; ++j, c += V) {
-        Vec cj;
-        load(&cj, c);
-        x0 += cj * w0[j];
-        y0 += cj * w0[N + j];
-        z0 += cj * w0[2 * N + j];
-      }
-      store_interleaved<Vec, Width>(out + (size_t(t) * V + v) * 3, x0, y0, z0);
-    }
-  }
+  float tmp[3 * kFeatureBlock];
+  store_interleaved<v8, 8>(tmp, xa, ya, za);
+  store_interleaved<v8, 8>(tmp + 24, xb, yb, zb);
+  std::memcpy(o, tmp, size_t(valid) * 3 * sizeof(float));
 }
 
-// The last vertices, one at a time, in the same order.
-DMC_INLINE void tail(uint32_t v0, uint32_t V, uint32_t T, uint32_t N, const float* Ct, const float* W, const float* A,
-                     float* out) {
-  for (uint32_t tt = 0; tt < T; ++tt) {
-    const float* wx = W + size_t(3 * tt) * N;
-    for (uint32_t v = v0; v < V; ++v) {
-      float x = A[3 * tt], y = A[3 * tt + 1], z = A[3 * tt + 2];
-      for (uint32_t j = 0; j < N; ++j) {
-        float cj = Ct[size_t(j) * V + v];
-        x += cj * wx[j];
-        y += cj * wx[N + j];
-        z += cj * wx[2 * N + j];
-      }
-      float* o = out + (size_t(tt) * V + v) * 3;
-      o[0] = x;
-      o[1] = y;
-      o[2] = z;
+// One block of 16 vertices against the targets [t0, t1): two vectors of
+// eight lanes per axis, two targets at once, so twelve accumulators stay in
+// registers while the N components stream by from the block's features
+// (contiguous, in L1) and the basis rows (the caller keeps them in cache).
+// Only |valid| vertices of the block are stored.
+DMC_INLINE void block16(const float* Cb, uint32_t t0, uint32_t t1, uint32_t V, uint32_t N, const float* W,
+                        const float* A, float* out, uint32_t v, uint32_t valid) {
+  uint32_t t = t0;
+  for (; t + 2 <= t1; t += 2) {
+    const float* w0 = W + size_t(3 * t) * N;
+    const float* w1 = w0 + size_t(3) * N;
+    v8 x0a = v8{} + A[3 * t], y0a = v8{} + A[3 * t + 1], z0a = v8{} + A[3 * t + 2];
+    v8 x1a = v8{} + A[3 * t + 3], y1a = v8{} + A[3 * t + 4], z1a = v8{} + A[3 * t + 5];
+    v8 x0b = x0a, y0b = y0a, z0b = z0a, x1b = x1a, y1b = y1a, z1b = z1a;
+    const float* c = Cb;
+    for (uint32_t j = 0; j < N; ++j, c += kFeatureBlock) {
+      v8 ca, cb;
+      load(&ca, c);
+      load(&cb, c + 8);
+      const float a0 = w0[j], b0 = w0[N + j], d0 = w0[2 * N + j];
+      const float a1 = w1[j], b1 = w1[N + j], d1 = w1[2 * N + j];
+      x0a += ca * a0;
+      x0b += cb * a0;
+      y0a += ca * b0;
+      y0b += cb * b0;
+      z0a += ca * d0;
+      z0b += cb * d0;
+      x1a += ca * a1;
+      x1b += cb * a1;
+      y1a += ca * b1;
+      y1b += cb * b1;
+      z1a += ca * d1;
+      z1b += cb * d1;
     }
+    store_block(out + (size_t(t) * V + v) * 3, x0a, y0a, z0a, x0b, y0b, z0b, valid);
+    store_block(out + (size_t(t + 1) * V + v) * 3, x1a, y1a, z1a, x1b, y1b, z1b, valid);
+  }
+  for (; t < t1; ++t) {
+    const float* w0 = W + size_t(3 * t) * N;
+    v8 x0a = v8{} + A[3 * t], y0a = v8{} + A[3 * t + 1], z0a = v8{} + A[3 * t + 2];
+    v8 x0b = x0a, y0b = y0a, z0b = z0a;
+    const float* c = Cb;
+    for (uint32_t j = 0; j < N; ++j, c += kFeatureBlock) {
+      v8 ca, cb;
+      load(&ca, c);
+      load(&cb, c + 8);
+      x0a += ca * w0[j];
+      x0b += cb * w0[j];
+      y0a += ca * w0[N + j];
+      y0b += cb * w0[N + j];
+      z0a += ca * w0[2 * N + j];
+      z0b += cb * w0[2 * N + j];
+    }
+    store_block(out + (size_t(t) * V + v) * 3, x0a, y0a, z0a, x0b, y0b, z0b, valid);
   }
 }
 
@@ -134,34 +140,36 @@ DMC_INLINE void tail(uint32_t v0, uint32_t V, uint32_t T, uint32_t N, const floa
 #define DMC_MULTIVERSION
 #endif
 
+// Targets in groups whose basis rows fit in L1 beside a feature block; all
+// vertex blocks for one group, so the features stream once per group.
 DMC_MULTIVERSION
-void kernel(uint32_t V, uint32_t T, uint32_t N, const float* Ct, const float* W, const float* A, float* out) {
-  const uint32_t V8 = V & ~7u;
-  blocks<v8, 8>(0, V8, V, T, N, Ct, W, A, out);
-  tail(V8, V, T, N, Ct, W, A, out);
+void kernel(uint32_t V, uint32_t T, uint32_t N, const float* packed, const float* W, const float* A, float* out) {
+  const uint32_t rows_in_l1 = N ? uint32_t(16384 / (12 * N)) : T;
+  const uint32_t group = rows_in_l1 < 2 ? 2 : (rows_in_l1 > T ? T : rows_in_l1 & ~1u);
+  for (uint32_t t0 = 0; t0 < T; t0 += group) {
+    const uint32_t t1 = t0 + group < T ? t0 + group : T;
+    for (uint32_t v = 0; v < V; v += kFeatureBlock) {
+      const uint32_t valid = V - v < kFeatureBlock ? V - v : kFeatureBlock;
+      block16(packed + size_t(v) * N, t0, t1, V, N, W, A, out, v, valid);
+    }
+  }
 }
-
-#if defined(DMC_X86_DISPATCH)
-// Sixteen lanes where the CPU has them: twice the work per instruction, the
-// same operations in the same order for every output element.
-__attribute__((target("avx512f"))) void kernel512(uint32_t V, uint32_t T, uint32_t N, const float* Ct,
-                                                  const float* W, const float* A, float* out) {
-  const uint32_t V16 = V & ~15u, V8 = V & ~7u;
-  blocks<v16, 16>(0, V16, V, T, N, Ct, W, A, out);
-  blocks<v8, 8>(V16, V8, V, T, N, Ct, W, A, out);
-  tail(V8, V, T, N, Ct, W, A, out);
-}
-#endif
 
 }  // namespace
 
-void reconstruct_targets(uint32_t V, uint32_t T, uint32_t N, const float* Ct, const float* W, const float* A,
+void pack_features(uint32_t V, uint32_t N, const int32_t* features, float* packed) {
+  for (uint32_t v0 = 0; v0 < V; v0 += kFeatureBlock) {
+    float* b = packed + size_t(v0) * N;
+    const uint32_t valid = V - v0 < kFeatureBlock ? V - v0 : kFeatureBlock;
+    for (uint32_t j = 0; j < N; ++j)
+      for (uint32_t i = 0; i < kFeatureBlock; ++i)
+        b[size_t(j) * kFeatureBlock + i] = i < valid ? float(features[size_t(v0 + i) * N + j]) : 0.0f;
+  }
+}
+
+void reconstruct_targets(uint32_t V, uint32_t T, uint32_t N, const float* packed, const float* W, const float* A,
                          float* out) {
-#if defined(DMC_X86_DISPATCH)
-  static const bool wide = __builtin_cpu_supports("avx512f");
-  if (wide) return kernel512(V, T, N, Ct, W, A, out);
-#endif
-  kernel(V, T, N, Ct, W, A, out);
+  kernel(V, T, N, packed, W, A, out);
 }
 
 }  // namespace dmc

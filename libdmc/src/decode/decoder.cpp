@@ -31,7 +31,7 @@ struct Scratch {
   TraversalStorage traversal;
   int32_t* features;       // V x N
   int32_t* residuals;      // V x N, gate residuals (0 for gate-less vertices)
-  float* features_t;       // N x V, features as floats, transposed for the kernel
+  float* packed;           // features as floats in the kernel's blocks (reconstruct.h)
   struct Event* events;    // V, in traversal order
   uint32_t* order;         // V: when each vertex is reached
   int32_t* average_int;    // 3T
@@ -62,7 +62,7 @@ Scratch reserve(Arena& a, const StreamHeader& h) {
   s.traversal = reserve_traversal(a, N ? h.vertex_count : 0, N ? h.triangle_count : 0);
   s.features = a.alloc<int32_t>(V * N);
   s.residuals = a.alloc<int32_t>(V * N);
-  s.features_t = a.alloc<float>(V * N);
+  s.packed = a.alloc<float>(packed_features_floats(h.vertex_count, h.basis_size));
   s.events = a.alloc<Event>(N ? V : 0);
   s.order = a.alloc<uint32_t>(N ? V : 0);
   s.average_int = a.alloc<int32_t>(T3);
@@ -420,13 +420,11 @@ dmc_result decode_with_scratch(const uint8_t* data, const StreamHeader& h, Scrat
     }
     clock.lap(&timing.entropy_ns);
     if (!predict_features(h, s, recorder.count(), err)) return finish(p, err);
-    if (!factors)
-      for (uint32_t v = 0; v < V; ++v)
-        for (uint32_t j = 0; j < N; ++j) s.features_t[size_t(j) * V + v] = float(s.features[size_t(v) * N + j]);
+    if (!factors) pack_features(V, N, s.features, s.packed);
     clock.lap(&timing.prediction_ns);
   }
   if (factors) copy_factors(h, s, factors);
-  else reconstruct_targets(V, h.target_count, N, s.features_t, s.basis, s.average, p->targets);
+  else reconstruct_targets(V, h.target_count, N, s.packed, s.basis, s.average, p->targets);
   clock.lap(&timing.reconstruction_ns);
   if (p->timing) *p->timing = timing;
   return finish(p, err);
