@@ -30,8 +30,9 @@ extern "C" {
 #endif
 
 #define DMC_VERSION_STRING "0.1.0"
-/* Bitstream version written by this library; spec/bitstream.md has the same. */
-#define DMC_BITSTREAM_MAJOR 1
+/* Bitstream version written by this library; spec/bitstream.md has the same.
+ * The decoder reads every 1.x and 2.x stream. */
+#define DMC_BITSTREAM_MAJOR 2
 #define DMC_BITSTREAM_MINOR 0
 
 typedef enum dmc_result {
@@ -39,7 +40,7 @@ typedef enum dmc_result {
   DMC_ERR_INVALID_ARGUMENT = -1,     /* NULL pointer, bad size, bad limits */
   DMC_ERR_TRUNCATED = -2,            /* the stream ends before its data */
   DMC_ERR_BAD_MAGIC = -3,            /* not a dmc stream */
-  DMC_ERR_UNSUPPORTED_VERSION = -4,  /* major version unknown to this decoder */
+  DMC_ERR_UNSUPPORTED_VERSION = -4,  /* major version, or a later minor's feature, unknown to this decoder */
   DMC_ERR_CORRUPT = -5,              /* a field or coded value is invalid */
   DMC_ERR_LIMIT = -6,                /* a count exceeds dmc_limits */
   DMC_ERR_OUT_OF_MEMORY = -7,        /* scratch allocation failed */

@@ -58,11 +58,19 @@ ParseResult parse_header(const uint8_t* data, size_t size, const dmc_limits& lim
   h->connectivity_hash = r.u32();
   h->base_hash = r.u32();
   h->crc = r.u32();
-  if (h->flags != 0) return fail(DMC_ERR_CORRUPT, "reserved header flags are set");
-  if (h->strategy > kS3) return fail(DMC_ERR_CORRUPT, "unknown gate strategy");
-  if (h->cost > kCostEntropy) return fail(DMC_ERR_CORRUPT, "unknown gate cost");
-  if (h->predictor > kPredGeometric)
-    return fail(DMC_ERR_UNSUPPORTED_VERSION, "predictor unknown to this decoder");
+  if (h->major == kMajorV1) {
+    if (h->flags != 0) return fail(DMC_ERR_CORRUPT, "reserved header flags are set");
+    if (h->strategy > kS3) return fail(DMC_ERR_CORRUPT, "unknown gate strategy");
+    if (h->cost > kCostEntropy) return fail(DMC_ERR_CORRUPT, "unknown gate cost");
+    if (h->predictor > kPredGeometric)
+      return fail(DMC_ERR_UNSUPPORTED_VERSION, "predictor unknown to this decoder");
+  } else if (h->flags != 0 || h->strategy > kS3 || h->cost > kCostEntropy || h->predictor > kPredGeometric) {
+    // 2.x: a value this version does not define is a later minor's feature
+    // when the stream says it is of a later minor, and damage otherwise.
+    if (h->minor > kMinor)
+      return fail(DMC_ERR_UNSUPPORTED_VERSION, "header field value of a later minor version");
+    return fail(DMC_ERR_CORRUPT, "header field value undefined in version 2.0");
+  }
   h->vertex_count = r.varint();
   h->triangle_count = r.varint();
   h->target_count = r.varint();
