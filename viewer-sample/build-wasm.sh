@@ -52,7 +52,7 @@ SOURCES=(
   libdmc/src/decode/decoder.cpp
 )
 WRAPPER=viewer-sample/wasm/dmc_wasm.c
-EXPORTS=_malloc,_free,_dmcw_info,_dmcw_info_words,_dmcw_decode,_dmcw_error_detail,_dmcw_result_string,_dmcw_base_hash
+EXPORTS=_malloc,_free,_dmcw_info,_dmcw_info_words,_dmcw_decode,_dmcw_decode_features,_dmcw_target_ranges,_dmcw_error_detail,_dmcw_result_string,_dmcw_base_hash
 
 COMMON=(-O3 -ffp-contract=off -fno-exceptions -fno-rtti -DNDEBUG -I"$ROOT/libdmc/include")
 LINK=(--no-entry -sSTANDALONE_WASM=1 -sALLOW_MEMORY_GROWTH=1 -sMAXIMUM_MEMORY=2GB -sINITIAL_MEMORY=1MB

@@ -22,7 +22,13 @@
 // skeleton is bound after loadMesh, so the plugin computes them in afterRoot
 // (all skins bound, every node's matrix known) and leaves them unset until
 // then.
+//
+// { reconstruct: 'gpu' } keeps the stream's factors instead of the targets
+// (V x N integer features in a texture instead of three.js's V x T morph
+// texture) and reconstructs in the vertex shader (dmc-gpu.js); a primitive
+// that cannot run there is decoded for the CPU path, with one console note.
 import { Box3, Float32BufferAttribute, Matrix4, Sphere, Vector3 } from 'three';
+import { attach, gpuGeometry, gpuLimitReason, materialReason, prepareGeometry, shareGPUData, unwrap } from './dmc-gpu.js';
 
 const NAME = 'DMC_mesh_morph_compression';
 
@@ -35,7 +41,9 @@ export class DMCMeshMorphCompression {
    *   targets also carry float data (fallback files); { tangents: false }
    *   also decode TANGENT streams, into geometry.morphAttributes.tangent
    *   (three.js's shaders do not morph tangents, so by default they are
-   *   not decoded).
+   *   not decoded); { reconstruct: 'cpu' } decoded float targets in
+   *   three.js's morph texture, 'gpu' the factors, reconstructed in the
+   *   vertex shader (see dmc-gpu.js), where the primitive allows it.
    */
   constructor(parser, decoder, options = {}) {
     this.name = NAME;
@@ -49,6 +57,10 @@ export class DMCMeshMorphCompression {
     this._done = new Map();  // BufferGeometry -> Promise, for geometries shared by primitives
     this._boxes = new Map();  // geometry -> per-vertex ranges (vertexBoxes), for skinned bounds
     this.skinnedBounds = { meshes: 0, ms: 0 };  // afterRoot's work
+    this.reconstruct = options.reconstruct || 'cpu';
+    if (!['cpu', 'gpu'].includes(this.reconstruct)) throw new Error(NAME + ': reconstruct must be \'cpu\' or \'gpu\'');
+    this.fallbacks = [];     // { mesh, primitive, reason } of primitives the GPU path left to the CPU
+    this._weights = new Map();  // decoded geometry -> its mesh's weights and names, for afterRoot
   }
 
   _hasData(accessorIndex) {
@@ -106,7 +118,7 @@ export class DMCMeshMorphCompression {
       // differ: give this mesh its own copy.
       geometry = mesh.geometry = geometry.clone();
     }
-    const promise = this._decodePrimitive(geometry, prim, ext, meshIndex, primIndex);
+    const promise = this._decodePrimitive(geometry, prim, ext, meshIndex, primIndex, mesh);
     this._done.set(geometry, { key, promise });
     return promise;
   }
@@ -135,75 +147,150 @@ export class DMCMeshMorphCompression {
     return out;
   }
 
-  async _decodePrimitive(geometry, prim, ext, meshIndex, primIndex) {
-    const parser = this.parser;
-    const decoder = this.decoder;
-    const T = prim.targets.length;
-    const positionAttr = geometry.attributes.position;
-    const V = positionAttr.count;
-    const base = floatsOf(positionAttr);
-    const triangles = await this._triangles(geometry, prim);
-
-    // Each attribute's streams, in target order: a long animation is split
-    // into chunks of consecutive targets ("chunks", or arrays in "attributes").
+  // Each attribute's streams, in target order: a long animation is split
+  // into chunks of consecutive targets ("chunks", or arrays in "attributes").
+  _streamViews(ext) {
     const list = (v) => (Array.isArray(v) ? v : [v]);
     const streams = [['position', 'POSITION', [ext.bufferView, ...(ext.chunks || [])]]];
     if (ext.attributes && ext.attributes.NORMAL !== undefined) streams.push(['normal', 'NORMAL', list(ext.attributes.NORMAL)]);
     if (this.options.tangents && ext.attributes && ext.attributes.TANGENT !== undefined)
       streams.push(['tangent', 'TANGENT', list(ext.attributes.TANGENT)]);
+    return streams;
+  }
 
-    const decoded = await Promise.all(streams.map(async ([name, semantic, views]) => {
-      const where = NAME + ': mesh ' + meshIndex + ' primitive ' + primIndex + ' ' + semantic;
-      const data = new Float32Array(T * V * 3);
-      const stat = { mesh: meshIndex, primitive: primIndex, semantic, vertexCount: V, triangleCount: triangles.length / 3,
-        targetCount: T, streamBytes: 0, outputBytes: data.byteLength, decodeMs: 0, wallMs: 0, worker: false,
-        stages: null, info: null, chunks: views.length };
-      const t0 = performance.now();
-      let first = 0;
-      for (const view of views) {
-        if (view === undefined) throw new Error(where + ' stream has no bufferView');
-        const buffer = await parser.getDependency('bufferView', view);
-        const stream = new Uint8Array(buffer);
-        const info = decoder.info(stream);
-        if (info.vertexCount !== V || first + info.targetCount > T) {
-          throw new Error(where + ' stream is for ' + info.vertexCount + ' vertices and ' + info.targetCount +
-            ' targets from target ' + first + ', the primitive has ' + V + ' and ' + T);
-        }
-        let ms = 0, inWorker = false, stages = null;
-        const part = await decoder.decodeAsync(stream, triangles, base, (t, w, st) => { ms = t; inWorker = w; stages = st; });
-        data.set(part, first * V * 3);
-        first += info.targetCount;
-        stat.streamBytes += stream.length;
-        stat.decodeMs += ms;
-        stat.worker = inWorker;
-        stat.stages = stat.stages || stages;
-        stat.info = stat.info || info;
+  // The streams of one semantic with their headers, checked against the primitive.
+  async _chunks(views, V, T, where) {
+    const out = [];
+    let first = 0;
+    for (const view of views) {
+      if (view === undefined) throw new Error(where + ' stream has no bufferView');
+      const stream = new Uint8Array(await this.parser.getDependency('bufferView', view));
+      const info = this.decoder.info(stream);
+      if (info.vertexCount !== V || first + info.targetCount > T) {
+        throw new Error(where + ' stream is for ' + info.vertexCount + ' vertices and ' + info.targetCount +
+          ' targets from target ' + first + ', the primitive has ' + V + ' and ' + T);
       }
-      if (first !== T) throw new Error(where + ' streams hold ' + first + ' targets, the primitive has ' + T);
+      out.push({ stream, info, first });
+      first += info.targetCount;
+    }
+    if (first !== T) throw new Error(where + ' streams hold ' + first + ' targets, the primitive has ' + T);
+    return out;
+  }
+
+  // Why this primitive stays on the CPU path when the GPU one was asked for
+  // (null: it can run in the shader).
+  _gpuReason(mesh, prim, ext, geometry, chunksOf) {
+    const material = materialReason(unwrap(mesh.material));
+    if (material) return 'its material is ' + material;
+    if (ext.recomputeNormals && geometry.attributes.normal && !(ext.attributes && ext.attributes.NORMAL !== undefined))
+      return 'recomputeNormals: target normals derived from the decoded positions need the targets';
+    const streamed = new Set(['POSITION', 'TANGENT', ...(ext.attributes && ext.attributes.NORMAL !== undefined ? ['NORMAL'] : [])]);
+    for (const t of prim.targets)
+      for (const [semantic, accessor] of Object.entries(t))
+        if (!streamed.has(semantic) && this._hasData(accessor)) return semantic + ' targets without a stream (three.js\'s morph texture)';
+    const sizes = (list) => (list || []).map((c) => c.info.basisSize);
+    return gpuLimitReason(geometry.attributes.position.count, sizes(chunksOf.position), sizes(chunksOf.normal));
+  }
+
+  async _decodePrimitive(geometry, prim, ext, meshIndex, primIndex, mesh) {
+    const T = prim.targets.length;
+    const positionAttr = geometry.attributes.position;
+    const V = positionAttr.count;
+    const base = floatsOf(positionAttr);
+    const triangles = await this._triangles(geometry, prim);
+    const streams = this._streamViews(ext);
+    const chunksOf = {};
+    await Promise.all(streams.map(async ([name, semantic, views]) => {
+      chunksOf[name] = await this._chunks(views, V, T, NAME + ': mesh ' + meshIndex + ' primitive ' + primIndex + ' ' + semantic);
+    }));
+    let gpu = this.reconstruct === 'gpu';
+    if (gpu) {
+      const reason = this._gpuReason(mesh, prim, ext, geometry, chunksOf);
+      if (reason) {
+        gpu = false;
+        this.fallbacks.push({ mesh: meshIndex, primitive: primIndex, reason });
+        console.warn(`${NAME}: mesh ${meshIndex} primitive ${primIndex} is reconstructed on the CPU (${reason})`);
+      }
+    }
+    const range = await this._weightRange(meshIndex, T);
+    const names = targetNames(this.parser.json.meshes[meshIndex]);
+    geometry.userData.dmc = geometry.userData.dmc || {};
+    const boxes = gpu
+      ? await this._decodeFactors(geometry, streams, chunksOf, { meshIndex, primIndex, V, T, triangles, base, range, names })
+      : await this._decodeTargets(geometry, ext, streams, chunksOf, { meshIndex, primIndex, V, T, triangles, base, range, names });
+    geometry.morphTargetsRelative = true;
+    setBounds(geometry, boundsOfBoxes(boxes, null));
+    this._boxes.set(geometry, boxes);
+  }
+
+  _stat(meshIndex, primIndex, semantic, V, triangles, T, chunks, outputBytes) {
+    return { mesh: meshIndex, primitive: primIndex, semantic, vertexCount: V, triangleCount: triangles.length / 3,
+      targetCount: T, streamBytes: chunks.reduce((a, c) => a + c.stream.length, 0), outputBytes, decodeMs: 0, wallMs: 0,
+      worker: false, stages: null, info: chunks[0].info, chunks: chunks.length, reconstruct: 'cpu' };
+  }
+
+  // The CPU path: float targets per target, as three.js's morph texture takes them.
+  async _decodeTargets(geometry, ext, streams, chunksOf, { meshIndex, primIndex, V, T, triangles, base, range, names }) {
+    const decoded = await Promise.all(streams.map(async ([name, semantic]) => {
+      const chunks = chunksOf[name];
+      const data = new Float32Array(T * V * 3);
+      const stat = this._stat(meshIndex, primIndex, semantic, V, triangles, T, chunks, data.byteLength);
+      const t0 = performance.now();
+      for (const { stream, first } of chunks) {
+        const part = await this.decoder.decodeAsync(stream, triangles, base, (t, w, st) => {
+          stat.decodeMs += t; stat.worker = w; stat.stages = stat.stages || st;
+        });
+        data.set(part, first * V * 3);
+      }
       stat.wallMs = performance.now() - t0;
       this.stats.push(stat);
       return [name, semantic, data, stat];
     }));
-
-    const names = targetNames(parser.json.meshes[meshIndex]);
-    geometry.userData.dmc = geometry.userData.dmc || {};
     for (const [name, semantic, data, stat] of decoded) {
-      const list = [];
-      for (let k = 0; k < T; ++k) {
-        const attr = new Float32BufferAttribute(data.subarray(k * V * 3, (k + 1) * V * 3), 3);
-        if (names && names[k] !== undefined) attr.name = String(names[k]);
-        list.push(attr);
-      }
-      geometry.morphAttributes[name] = list;
-      geometry.userData.dmc[semantic] = { streamBytes: stat.streamBytes, decodeMs: stat.decodeMs, worker: stat.worker };
+      geometry.morphAttributes[name] = targetAttributes(data, V, T, names);
+      geometry.userData.dmc[semantic] = { streamBytes: stat.streamBytes, decodeMs: stat.decodeMs, worker: stat.worker, reconstruct: 'cpu' };
     }
     if (ext.recomputeNormals && geometry.attributes.normal && !(ext.attributes && ext.attributes.NORMAL !== undefined)) {
       geometry.morphAttributes.normal = recomputedNormalTargets(geometry, triangles, decoded[0][2], T, names);
     }
-    geometry.morphTargetsRelative = true;
-    const boxes = vertexBoxes(base, decoded[0][2], T, await this._weightRange(meshIndex, T));
-    setBounds(geometry, boundsOfBoxes(boxes, null));
-    this._boxes.set(geometry, boxes);
+    return vertexBoxes(base, decoded[0][2], T, range);
+  }
+
+  // The GPU path: each chunk's factors (the POSITION ones with each vertex's
+  // range over the weights, computed beside the decode), one feature
+  // texture for the geometry, and no morph attributes for three.js to
+  // expand; TANGENT streams, which no shader morphs, as on the CPU path.
+  async _decodeFactors(geometry, streams, chunksOf, { meshIndex, primIndex, V, T, triangles, base, range, names }) {
+    const factors = {};
+    await Promise.all(streams.map(async ([name, semantic]) => {
+      const chunks = chunksOf[name];
+      if (name === 'tangent') {
+        const data = new Float32Array(T * V * 3);
+        for (const { stream, first } of chunks) data.set(await this.decoder.decodeAsync(stream, triangles, base), first * V * 3);
+        geometry.morphAttributes.tangent = targetAttributes(data, V, T, names);
+        return;
+      }
+      const stat = this._stat(meshIndex, primIndex, semantic, V, triangles, T, chunks, 0);
+      stat.reconstruct = 'gpu';
+      const t0 = performance.now();
+      const options = name === 'position' ? { ranges: range } : {};
+      options.onTime = (t, w, st) => { stat.decodeMs += t; stat.worker = w; stat.stages = stat.stages || st; };
+      factors[name] = await Promise.all(chunks.map(async ({ stream, first }) => {
+        const f = await this.decoder.decodeFeaturesAsync(stream, triangles, base, options);
+        return { first, targetCount: f.targetCount, basisSize: f.basisSize, features: f.features, basis: f.basis, average: f.average, ranges: f.ranges };
+      }));
+      stat.wallMs = performance.now() - t0;
+      stat.factorFloats = factors[name].reduce((a, c) => a + c.features.length + c.basis.length + c.average.length, 0);
+      this.stats.push(stat);
+      geometry.userData.dmc[semantic] = { streamBytes: stat.streamBytes, decodeMs: stat.decodeMs, worker: stat.worker, reconstruct: 'gpu' };
+    }));
+    const boxes = rangeBoxes(base, factors.position, range.convex);
+    const gpu = prepareGeometry(geometry, { position: factors.position, normal: factors.normal || [], targetCount: T, names });
+    geometry.userData.dmc.gpu = gpu;
+    for (const s of this.stats) if (s.mesh === meshIndex && s.primitive === primIndex && s.reconstruct === 'gpu' && s.semantic === 'POSITION') s.outputBytes = gpu.bytes;
+    delete geometry.morphAttributes.position;
+    delete geometry.morphAttributes.normal;
+    return boxes;
   }
 
   // The weights the mesh's clips give (no clip: code sets them, each in
@@ -239,18 +326,44 @@ export class DMCMeshMorphCompression {
   // Influences and names as GLTFLoader sets them (mesh.updateMorphTargets
   // alone would zero the weights and name targets by index).
   _updateMesh(mesh, meshDef) {
-    const influences = mesh.morphTargetInfluences ? mesh.morphTargetInfluences.slice() : null;
-    const dictionary = mesh.morphTargetDictionary;
-    mesh.updateMorphTargets();
-    if (influences && influences.length === mesh.morphTargetInfluences.length) {
-      for (let i = 0; i < influences.length; ++i) mesh.morphTargetInfluences[i] = influences[i];
-    } else if (meshDef.weights) {
-      for (let i = 0; i < meshDef.weights.length && i < mesh.morphTargetInfluences.length; ++i)
-        mesh.morphTargetInfluences[i] = meshDef.weights[i];
+    if (gpuGeometry(mesh.geometry)) {
+      // No morph attributes for three.js: the loader's influences and names stay.
+      attach(mesh);
+    } else {
+      const influences = mesh.morphTargetInfluences ? mesh.morphTargetInfluences.slice() : null;
+      const dictionary = mesh.morphTargetDictionary;
+      mesh.updateMorphTargets();
+      if (influences && influences.length === mesh.morphTargetInfluences.length) {
+        for (let i = 0; i < influences.length; ++i) mesh.morphTargetInfluences[i] = influences[i];
+      } else if (meshDef.weights) {
+        for (let i = 0; i < meshDef.weights.length && i < mesh.morphTargetInfluences.length; ++i)
+          mesh.morphTargetInfluences[i] = meshDef.weights[i];
+      }
+      if (dictionary && Object.keys(dictionary).length === mesh.morphTargetInfluences.length) mesh.morphTargetDictionary = dictionary;
     }
-    if (dictionary && Object.keys(dictionary).length === mesh.morphTargetInfluences.length) mesh.morphTargetDictionary = dictionary;
+    this._weights.set(mesh.geometry, { influences: mesh.morphTargetInfluences.slice(), dictionary: mesh.morphTargetDictionary });
     // Not mesh.computeBoundingBox(): a SkinnedMesh has no skeleton yet (see afterRoot).
     if (mesh.isSkinnedMesh) mesh.boundingBox = mesh.boundingSphere = null;
+  }
+
+  // Meshes GLTFLoader made after loadMesh from a decoded geometry: an
+  // InstancedMesh of EXT_mesh_gpu_instancing, over the same geometry or a
+  // shallow copy with instance attributes. InstancedMesh has no influences of
+  // its own (three.js would fail on its morph attributes): the mesh's, so
+  // that the clips drive it; on the GPU path the copy shares the factors.
+  _attachLate(scene) {
+    const byPosition = new Map([...this._weights.keys()].map((g) => [g.attributes.position, g]));
+    scene.traverse((o) => {
+      if (!o.isMesh || !o.geometry.attributes.position) return;
+      const g = byPosition.get(o.geometry.attributes.position);
+      if (!g) return;
+      const { influences, dictionary } = this._weights.get(g);
+      if (!o.morphTargetInfluences || o.morphTargetInfluences.length !== influences.length) o.morphTargetInfluences = influences.slice();
+      if (!o.morphTargetDictionary) o.morphTargetDictionary = Object.assign({}, dictionary);
+      if (!gpuGeometry(g)) return;
+      if (o.geometry !== g) shareGPUData(o.geometry, g);
+      attach(o);
+    });
   }
 
   // Every skin is bound now: the bounds of each skinned mesh with decoded
@@ -258,6 +371,7 @@ export class DMCMeshMorphCompression {
   // GLTFLoader.parse (parser.getDependency) keep null bounds, which three.js
   // computes itself on first use.
   afterRoot(result) {
+    if (this._weights.size) for (const scene of result.scenes || [result.scene]) if (scene) this._attachLate(scene);
     if (!this._boxes.size) return null;
     const t0 = performance.now();
     for (const scene of result.scenes || [result.scene]) {
@@ -298,6 +412,33 @@ function vertexBoxes(base, displacements, T, range) {
     out[6 * v + 3 + a] = base[i] + hi;
   }
   return out;
+}
+
+// vertexBoxes from the chunks' displacement ranges (each vertex's, over its
+// chunk's targets): the box of all of them when convex, else their sum.
+function rangeBoxes(base, chunks, convex) {
+  const n = base.length, out = new Float64Array(2 * n);
+  for (let i = 0; i < n; ++i) {
+    const v = (i / 3) | 0, a = i - 3 * v;
+    let lo = 0, hi = 0;
+    for (const { ranges } of chunks) {
+      const l = ranges[6 * v + a], h = ranges[6 * v + 3 + a];
+      if (convex) { lo = Math.min(lo, l); hi = Math.max(hi, h); } else { lo += l; hi += h; }
+    }
+    out[6 * v + a] = base[i] + lo;
+    out[6 * v + 3 + a] = base[i] + hi;
+  }
+  return out;
+}
+
+function targetAttributes(data, V, T, names) {
+  const list = [];
+  for (let k = 0; k < T; ++k) {
+    const attr = new Float32BufferAttribute(data.subarray(k * V * 3, (k + 1) * V * 3), 3);
+    if (names && names[k] !== undefined) attr.name = String(names[k]);
+    list.push(attr);
+  }
+  return list;
 }
 
 // Box and sphere of the vertex ranges, each through its blended skin matrix

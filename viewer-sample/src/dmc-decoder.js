@@ -7,6 +7,9 @@
 //   // Float32Array, T*V*3, target-major: target t, vertex v, axis a at (t*V+v)*3+a
 //   DMCDecoder.useWorkers(2);                 // optional: decode off the main thread
 //   const t2 = await DMCDecoder.decodeAsync(stream, indices, basePositions);
+//   const f = DMCDecoder.decodeFeatures(stream, indices, basePositions);
+//   // { features V*N, basis 3T*N, average 3T }: the targets' factors, for a
+//   // vertex shader that reconstructs them (decodeFeaturesAsync in a worker)
 //
 // stream: Uint8Array (the bufferView of the extension); indices: the
 // primitive's triangle list as the loader has it (Uint32Array / Uint16Array /
@@ -79,45 +82,85 @@ function dmcCore(exports) {
     return o;
   }
 
+  // Copies the stream, indices and base positions in, runs |body| with their
+  // pointers and the stream's info words, then frees everything it allocated.
+  function withInputs(stream, indices, basePositions, body) {
+    const src = bytesOf(stream);
+    const [sp, w] = readInfo(src, true);
+    const owned = [sp];
+    const take = (bytes) => { const p = alloc(bytes); owned.push(p); return p; };
+    try {
+      const n = indices ? indices.length : 0;
+      const ipt = take(n * 4);
+      if (n) new Uint32Array(memory.buffer, ipt, n).set(indices);
+      const m = basePositions ? basePositions.length : 0;
+      const bp = m ? take(m * 4) : 0;
+      if (m) new Float32Array(memory.buffer, bp, m).set(basePositions);
+      const tp = take(6 * 8);
+      return body({ sp, size: src.length, ipt, n, bp, tp, w, take });
+    } finally {
+      for (const p of owned) exports.free(p);
+    }
+  }
+  function stagesAt(tp) {
+    const ms = new Float64Array(memory.buffer, tp, 6);
+    api.lastStages = {};
+    STAGES.forEach((name, i) => { api.lastStages[name] = ms[i]; });
+  }
+  // Float32Array copy of |count| floats at |p|.
+  function floatsAt(p, count) {
+    const out = new Float32Array(count);
+    out.set(new Float32Array(memory.buffer, p, count));
+    return out;
+  }
+  const LIMIT = 0x1fffffff;  // floats one 32-bit size argument (and one allocation) can carry
+
   const api = {
     lastStages: null,  // ms per decoding stage of the last decode (see dmc_decode_timing)
     info(stream) {
       return infoObject(readInfo(bytesOf(stream), false)[1]);
     },
     decode(stream, indices, basePositions, target) {
-      const src = bytesOf(stream);
-      const [sp, w] = readInfo(src, true);
-      const floats = w[12] + w[13] * 4294967296;
-      let ipt = 0, bp = 0, op = 0, tp = 0;
-      try {
-        if (w[13] !== 0 || floats > 0x1fffffff) throw new Error('DMC_mesh_morph_compression: output too large');
+      return withInputs(stream, indices, basePositions, ({ sp, size, ipt, n, bp, tp, w, take }) => {
+        const floats = w[12] + w[13] * 4294967296;
+        if (w[13] !== 0 || floats > LIMIT) throw new Error('DMC_mesh_morph_compression: output too large');
         if (target !== undefined && target.length !== floats)
           throw new Error('DMC_mesh_morph_compression: target has ' + target.length + ' floats, the stream decodes to ' + floats);
-        const n = indices ? indices.length : 0;
-        ipt = alloc(n * 4);
-        if (n) new Uint32Array(memory.buffer, ipt, n).set(indices);
-        const m = basePositions ? basePositions.length : 0;
-        if (m) {
-          bp = alloc(m * 4);
-          new Float32Array(memory.buffer, bp, m).set(basePositions);
-        }
-        op = alloc(floats * 4);
-        tp = alloc(6 * 8);
-        const r = exports.dmcw_decode(sp, src.length, ipt, n, bp, op, floats, tp);
+        const op = take(floats * 4);
+        const r = exports.dmcw_decode(sp, size, ipt, n, bp, op, floats, tp);
         if (r !== 0) throw error(r);
-        const ms = new Float64Array(memory.buffer, tp, 6);
-        api.lastStages = {};
-        STAGES.forEach((name, i) => { api.lastStages[name] = ms[i]; });
+        stagesAt(tp);
         const out = target || new Float32Array(floats);
         out.set(new Float32Array(memory.buffer, op, floats));
         return out;
-      } finally {
-        exports.free(sp);
-        if (ipt) exports.free(ipt);
-        if (bp) exports.free(bp);
-        if (op) exports.free(op);
-        if (tp) exports.free(tp);
-      }
+      });
+    },
+    // The factors of the targets (dmc_decode_features): features V x N,
+    // basis 3T x N, average 3T. options.ranges = { convex, lo, hi } also
+    // gives each vertex's displacement range over the weights (6 V doubles:
+    // low x y z, high x y z), which the plugin's bounds need.
+    decodeFeatures(stream, indices, basePositions, options = {}) {
+      return withInputs(stream, indices, basePositions, ({ sp, size, ipt, n, bp, tp, w, take }) => {
+        const V = w[2], T = w[4], N = w[5];
+        const nf = V * N, nb = 3 * T * N, na = 3 * T;
+        if (nf > LIMIT || nb > LIMIT) throw new Error('DMC_mesh_morph_compression: features too large');
+        const fp = take(nf * 4), bpp = take(nb * 4), ap = take(na * 4);
+        const r = exports.dmcw_decode_features(sp, size, ipt, n, bp, fp, nf, bpp, nb, ap, na, tp);
+        if (r !== 0) throw error(r);
+        stagesAt(tp);
+        const out = { vertexCount: V, targetCount: T, basisSize: N, features: floatsAt(fp, nf), basis: floatsAt(bpp, nb), average: floatsAt(ap, na) };
+        if (options.ranges) {
+          const { convex, lo, hi } = options.ranges;
+          if (6 * V > LIMIT) throw new Error('DMC_mesh_morph_compression: ranges too large');
+          const rp = take(6 * V * 8), scratch = take(16 * N);
+          new Float64Array(memory.buffer, rp, 6 * V).fill(0);
+          if (exports.dmcw_target_ranges(fp, bpp, ap, V, T, N, convex ? 1 : 0, lo, hi, rp, scratch) !== 0)
+            throw new Error('DMC_mesh_morph_compression: ranges too large');
+          out.ranges = new Float64Array(6 * V);
+          out.ranges.set(new Float64Array(memory.buffer, rp, 6 * V));
+        }
+        return out;
+      });
     },
   };
   return api;
@@ -152,6 +195,13 @@ function dmcWorkerMain() {
   function run(d) {
     try {
       const t0 = performance.now();
+      if (d.features) {
+        const out = core.decodeFeatures(d.stream, d.indices, d.positions, d.options);
+        const transfer = [out.features.buffer, out.basis.buffer, out.average.buffer];
+        if (out.ranges) transfer.push(out.ranges.buffer);
+        self.postMessage({ id: d.id, out, ms: performance.now() - t0, stages: core.lastStages }, transfer);
+        return;
+      }
       const out = core.decode(d.stream, d.indices, d.positions);
       self.postMessage({ id: d.id, out, ms: performance.now() - t0, stages: core.lastStages }, [out.buffer]);
     } catch (e) {
@@ -201,8 +251,9 @@ async function compileFrom(source) {
 export function createDMCDecoder(options = {}) {
   if (typeof WebAssembly !== 'object') {
     const unsupported = () => { throw new Error('DMC decoder: WebAssembly is not available'); };
-    return { supported: false, ready: Promise.resolve(), decode: unsupported, info: unsupported,
-      decodeAsync: () => Promise.reject(new Error('DMC decoder: WebAssembly is not available')), useWorkers() {} };
+    const rejected = () => Promise.reject(new Error('DMC decoder: WebAssembly is not available'));
+    return { supported: false, ready: Promise.resolve(), decode: unsupported, info: unsupported, decodeFeatures: unsupported,
+      decodeAsync: rejected, decodeFeaturesAsync: rejected, useWorkers() {} };
   }
   // options.wasm: URL, bytes or WebAssembly.Module; default: the SIMD build
   // where supported (options.simd === false: the MVP build).
@@ -274,6 +325,46 @@ export function createDMCDecoder(options = {}) {
     return c;
   }
 
+  // |features|: null for targets, else decodeFeatures' options.
+  function inWorker(features, stream, indices, basePositions, onTime) {
+    return load().then(() => {
+      const local = () => {
+        const t0 = performance.now();
+        const out = features ? core.decodeFeatures(stream, indices, basePositions, features) : core.decode(stream, indices, basePositions);
+        if (onTime) onTime(performance.now() - t0, false, core.lastStages);
+        return out;
+      };
+      let worker = null;
+      try {
+        if (workers.length === 0 && decoder._workerCount > 0) {
+          for (let i = 0; i < decoder._workerCount; ++i) workers.push(createWorker());
+        }
+      } catch (e) {
+        decoder._workerCount = 0;  // no Worker, or blob: workers not allowed
+        workers = [];
+      }
+      for (const w of workers) if (!w.broken && (!worker || w.pending < worker.pending)) worker = w;
+      if (!worker) return local();
+      return new Promise((resolve, reject) => {
+        const id = nextId++;
+        const src = stream instanceof Uint8Array ? stream : new Uint8Array(stream.buffer || stream, stream.byteOffset || 0, stream.byteLength);
+        const msg = { id, stream: copyOf(src, Uint8Array), indices: copyOf(indices, Uint32Array), positions: copyOf(basePositions, Float32Array) };
+        if (features) { msg.features = true; msg.options = features; }
+        const cost = msg.stream.length;
+        worker.pending += cost;
+        requests.set(id, {
+          worker, cost, reject,
+          resolve: (out, ms, stages) => { if (onTime) onTime(ms, true, stages); resolve(out); },
+          fallback: () => { try { resolve(local()); } catch (e) { reject(e); } },
+        });
+        const transfer = [msg.stream.buffer];
+        if (msg.indices) transfer.push(msg.indices.buffer);
+        if (msg.positions) transfer.push(msg.positions.buffer);
+        worker.object.postMessage(msg, transfer);
+      });
+    });
+  }
+
   const decoder = {
     supported: true,
     /** 'simd', 'mvp' or 'custom' (options.wasm). */
@@ -291,41 +382,25 @@ export function createDMCDecoder(options = {}) {
      * stages), when given, receives the decode time.
      */
     decodeAsync(stream, indices, basePositions, onTime) {
-      return load().then(() => {
-        const local = () => {
-          const t0 = performance.now();
-          const out = core.decode(stream, indices, basePositions);
-          if (onTime) onTime(performance.now() - t0, false, core.lastStages);
-          return out;
-        };
-        let worker = null;
-        try {
-          if (workers.length === 0 && decoder._workerCount > 0) {
-            for (let i = 0; i < decoder._workerCount; ++i) workers.push(createWorker());
-          }
-        } catch (e) {
-          decoder._workerCount = 0;  // no Worker, or blob: workers not allowed
-          workers = [];
-        }
-        for (const w of workers) if (!w.broken && (!worker || w.pending < worker.pending)) worker = w;
-        if (!worker) return local();
-        return new Promise((resolve, reject) => {
-          const id = nextId++;
-          const src = stream instanceof Uint8Array ? stream : new Uint8Array(stream.buffer || stream, stream.byteOffset || 0, stream.byteLength);
-          const msg = { id, stream: copyOf(src, Uint8Array), indices: copyOf(indices, Uint32Array), positions: copyOf(basePositions, Float32Array) };
-          const cost = msg.stream.length;
-          worker.pending += cost;
-          requests.set(id, {
-            worker, cost, reject,
-            resolve: (out, ms, stages) => { if (onTime) onTime(ms, true, stages); resolve(out); },
-            fallback: () => { try { resolve(local()); } catch (e) { reject(e); } },
-          });
-          const transfer = [msg.stream.buffer];
-          if (msg.indices) transfer.push(msg.indices.buffer);
-          if (msg.positions) transfer.push(msg.positions.buffer);
-          worker.object.postMessage(msg, transfer);
-        });
-      });
+      return inWorker(null, stream, indices, basePositions, onTime);
+    },
+    /**
+     * The factors instead of the targets (dmc_decode_features), synchronously:
+     * { vertexCount, targetCount, basisSize, features (V*N, features[v*N+j]),
+     * basis (3T*N, basis[(3t+a)*N+j]), average (3T) }, Float32Arrays, with
+     * targets[(t*V+v)*3+a] = average[3t+a] + sum_j features[v*N+j] * basis[(3t+a)*N+j].
+     * options.ranges = { convex, lo, hi }: also |ranges|, each vertex's
+     * displacement range over the weights (Float64Array, 6 per vertex: low
+     * x y z, high x y z; the box of 0 and every target when convex, else
+     * the sum of each target's range over weights in [lo, hi]).
+     */
+    decodeFeatures(stream, indices, basePositions, options) {
+      return needCore().decodeFeatures(stream, indices, basePositions, options);
+    },
+    /** decodeFeatures in a worker (as decodeAsync); options.onTime as decodeAsync's. */
+    decodeFeaturesAsync(stream, indices, basePositions, options = {}) {
+      const { onTime, ...rest } = options;
+      return inWorker(rest, stream, indices, basePositions, onTime);
     },
     /** Decode in |count| workers from now on (0: on the calling thread). */
     useWorkers(count) {

@@ -6,7 +6,9 @@
 // Parameters: ?url=FILE.glb (or ?file=), &original=ORIGINAL.glb,
 // &workers=N (decode workers, 0 = main thread), &mode=decoded|side|error,
 // &frame=K (start paused at frame K), &autoplay=0, &tangents=1 (also decode
-// TANGENT targets), &checkBounds=1 (test the loaded bounds, see boundsReport).
+// TANGENT targets), &checkBounds=1 (test the loaded bounds, see boundsReport),
+// &reconstruct=gpu|cpu (targets rebuilt in the vertex shader or decoded to
+// three.js's morph texture; the plugin's default otherwise).
 // window.viewer exposes the state for tests (tests/browser.test.mjs).
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
@@ -15,6 +17,7 @@ import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { DMCDecoder as defaultDecoder, createDMCDecoder } from './dmc-decoder.js';
 import { DMCMeshMorphCompression } from './DMCMeshMorphCompression.js';
+import { gpuGeometry, reconstructTargets } from './dmc-gpu.js';
 import { makeFrames, kgError } from './kg-error.js';
 
 const EXT = 'DMC_mesh_morph_compression';
@@ -35,7 +38,9 @@ function makeLoader() {
   loader.setDRACOLoader(draco);
   // dmc keeps what arrived meshopt-compressed (gltfpack output run through dmc).
   loader.setMeshoptDecoder(MeshoptDecoder);
-  loader.register((parser) => new DMCMeshMorphCompression(parser, DMCDecoder, { tangents: params.get('tangents') === '1' }));
+  const options = { tangents: params.get('tangents') === '1' };
+  if (params.has('reconstruct')) options.reconstruct = params.get('reconstruct');
+  loader.register((parser) => new DMCMeshMorphCompression(parser, DMCDecoder, options));
   return loader;
 }
 
@@ -175,7 +180,7 @@ async function externalBytes(json, path) {
 // weights are the application's) all at 1 and three random sets.
 function boundsReport(gltf) {
   const meshes = [];
-  gltf.scene.traverse((o) => { if (o.isMesh && o.geometry.userData.dmc && o.geometry.morphAttributes.position) meshes.push(o); });
+  gltf.scene.traverse((o) => { if (o.geometry && o.geometry.userData.dmc && hasMorphs(o)) meshes.push(o); });
   const saved = new Map(meshes.map((o) => [o, o.morphTargetInfluences.slice()]));
   const poses = weightPoses(gltf, meshes);
   const driven = drivenMeshes(gltf.parser.json);
@@ -263,7 +268,7 @@ function morphPrimitives(entry) {
   const out = new Map();
   entry.gltf.scene.updateMatrixWorld(true);
   entry.gltf.scene.traverse((o) => {
-    if (!o.isMesh || !o.geometry.morphAttributes.position) return;
+    if (!hasMorphs(o)) return;
     const a = entry.gltf.parser.associations.get(o) || {};
     const key = (a.meshes !== undefined ? a.meshes : '?') + '/' + (a.primitives !== undefined ? a.primitives : 0);
     if (out.has(key)) return;
@@ -278,7 +283,8 @@ function framesOf(object, matrix) {
   const pos = g.attributes.position;
   const base = new Float32Array(pos.count * 3);
   for (let i = 0; i < pos.count; ++i) { base[3 * i] = pos.getX(i); base[3 * i + 1] = pos.getY(i); base[3 * i + 2] = pos.getZ(i); }
-  const targets = g.morphAttributes.position.map((m) => {
+  const targets = (gpuGeometry(g) ? targetArrays(g, 'position').map((a) => ({ count: pos.count, getX: (i) => a[3 * i], getY: (i) => a[3 * i + 1], getZ: (i) => a[3 * i + 2] }))
+    : g.morphAttributes.position).map((m) => {
     const t = new Float32Array(m.count * 3);
     for (let i = 0; i < m.count; ++i) {
       t[3 * i] = m.getX(i); t[3 * i + 1] = m.getY(i); t[3 * i + 2] = m.getZ(i);
@@ -321,7 +327,7 @@ function summary() {
     const g = object.geometry;
     V += g.attributes.position.count;
     F += g.index ? g.index.count / 3 : g.attributes.position.count / 3;
-    T = Math.max(T, g.morphAttributes.position.length);
+    T = Math.max(T, object.morphTargetInfluences.length);
   }
   const decodeMs = stats.reduce((s, x) => s + x.decodeMs, 0);
   let stages = null;
@@ -335,6 +341,7 @@ function summary() {
     name: d.name, fileBytes: d.bytes, loadMs: d.loadMs, decodeMs, stages, outputBytes,
     streams: stats.length, streamBytes: stats.reduce((s, x) => s + x.streamBytes, 0),
     worker: stats.length > 0 && stats.every((x) => x.worker), wasm: DMCDecoder.variant, vertices: V, triangles: F, targets: T,
+    reconstruct: [...new Set(stats.map((x) => x.reconstruct))].join('+') || null, fallbacks: d.plugin ? d.plugin.fallbacks : [],
     frames: state.frameTimes.length, compressed: stats.length > 0,
     original: state.original ? { name: state.original.name, fileBytes: state.original.bytes } : null,
     kg: state.kg ? state.kg.kg : null, maxError: state.kg ? state.kg.maxError : null,
@@ -344,6 +351,21 @@ function summary() {
 }
 
 const d0 = () => state.decoded;
+
+// Whether a mesh has morph targets, as float attributes or GPU factors.
+function hasMorphs(o) {
+  return o.isMesh && (o.geometry.morphAttributes.position !== undefined || gpuGeometry(o.geometry) !== null);
+}
+
+// A geometry's targets of one semantic as Float32Arrays (GPU path: rebuilt
+// from the factors exactly as dmc_decode would), or null.
+function targetArrays(g, semantic) {
+  if (g.morphAttributes[semantic]) return g.morphAttributes[semantic].map((a) => a.array);
+  const gpu = gpuGeometry(g);
+  if (!gpu || !gpu[semantic] || !gpu[semantic].length) return null;
+  const all = reconstructTargets(g, semantic), n = gpu.V * 3;
+  return Array.from({ length: gpu.T }, (_, t) => all.subarray(t * n, (t + 1) * n));
+}
 
 function showStats() {
   const s = summary();
@@ -360,7 +382,8 @@ function showStats() {
   if (s.compressed) {
     rows.push(['dmc streams', s.streams + ', ' + fmtB(s.streamBytes)]);
     rows.push(['decode time', s.decodeMs.toFixed(1) + ' ms (' + (s.worker ? 'worker' : 'main thread') + ', ' + s.wasm + ')']);
-    rows.push(['decoded targets', fmtB(s.outputBytes) + ', ' + (s.outputBytes / 1e6 / (s.decodeMs / 1e3)).toFixed(0) + ' MB/s']);
+    rows.push(['reconstruction', s.reconstruct === 'gpu' ? 'vertex shader (GPU)' : s.reconstruct === 'cpu' ? 'decoder (CPU), three.js morph texture' : s.reconstruct]);
+    rows.push([s.reconstruct === 'gpu' ? 'feature texture' : 'decoded targets', fmtB(s.outputBytes) + ', ' + (s.outputBytes / 1e6 / (s.decodeMs / 1e3)).toFixed(0) + ' MB/s']);
     if (s.stages) rows.push(['stages (ms)', Object.entries(s.stages).map(([k, v]) => k + ' ' + v.toFixed(1)).join(', ')]);
   } else if ((d0().gltf.parser.json.extensionsUsed || []).includes(EXT)) {
     rows.push(['dmc streams', 'not decoded: the file carries fallback float targets']);
@@ -402,7 +425,7 @@ function frameTimesOf(entry) {
 function frameCamera(object, morphOnly = false) {
   const box = new THREE.Box3();
   if (!morphOnly) box.setFromObject(object);
-  else object.traverse((o) => { if (o.isMesh && o.geometry.morphAttributes.position) box.union(new THREE.Box3().setFromObject(o)); });
+  else object.traverse((o) => { if (hasMorphs(o)) box.union(new THREE.Box3().setFromObject(o)); });
   if (box.isEmpty()) return;
   const sphere = box.getBoundingSphere(new THREE.Sphere());
   const r = sphere.radius || 1;
@@ -620,14 +643,17 @@ window.viewer = {
   focusMorphs() { frameCamera(state.decoded.gltf.scene, true); render(); },
   pause() { state.playing = false; $('play').textContent = 'play'; },
   // SHA-256 of each decoded primitive's morph target arrays, concatenated
-  // (the decoder's target-major output).
+  // (the decoder's target-major output; on the GPU path, the targets its
+  // factors give).
   async hashes() {
     const out = [];
     for (const { object, key } of morphPrimitives(state.decoded).values()) {
       const g = object.geometry;
-      const entry = { key, position: await sha256Hex(g.morphAttributes.position.map((a) => a.array)) };
-      if (g.morphAttributes.normal) entry.normal = await sha256Hex(g.morphAttributes.normal.map((a) => a.array));
-      if (g.morphAttributes.tangent) entry.tangent = await sha256Hex(g.morphAttributes.tangent.map((a) => a.array));
+      const entry = { key, position: await sha256Hex(targetArrays(g, 'position')), reconstruct: gpuGeometry(g) ? 'gpu' : 'cpu' };
+      for (const semantic of ['normal', 'tangent']) {
+        const arrays = targetArrays(g, semantic);
+        if (arrays) entry[semantic] = await sha256Hex(arrays);
+      }
       out.push(entry);
     }
     return out;

@@ -2,9 +2,9 @@
 // /work/main/build/converter/dmc, else ../build/converter/dmc): compressed
 // files, their native decodes (`dmc decode`, the reference for bit identity)
 // and a manifest, in test-output/data/. Every file of samples/ and of
-// ../shared/data/realworld/ goes to the browser with default settings; the
-// real-world files that are absent are skipped with a message. Nothing here
-// is committed.
+// ../shared/data/realworld/ goes to the browser with default settings, and
+// every set of ../shared/data to the GPU path's tests; the files that are
+// absent are skipped with a message. Nothing here is committed.
 //
 // Usage: node tests/make-inputs.mjs [--quick]   (--quick: bundled samples only)
 import { execFileSync } from 'node:child_process';
@@ -106,6 +106,28 @@ function withReuse(src, dst) {
   json.nodes.push(copy);
   json.scenes[json.scene || 0].nodes.push(json.nodes.length - 1);
   writeGLB(dst, json, g.bin);
+}
+
+// The mesh drawn three times through EXT_mesh_gpu_instancing (GLTFLoader
+// makes an InstancedMesh after loadMesh), with a per-instance attribute as
+// well, which makes GLTFLoader give the instances a shallow copy of the
+// geometry.
+function withInstancing(src, dst) {
+  const g = readGLB(src);
+  const json = JSON.parse(JSON.stringify(g.json));
+  let bin = g.bin.slice(), view;
+  const node = json.nodes.find((n) => n.mesh !== undefined);
+  const addAccessor = (data, type) => {
+    [bin, view] = appendView(json, bin, data);
+    json.accessors.push({ bufferView: view, componentType: 5126, count: 3, type });
+    return json.accessors.length - 1;
+  };
+  node.extensions = Object.assign({}, node.extensions, { EXT_mesh_gpu_instancing: { attributes: {
+    TRANSLATION: addAccessor(new Float32Array([0, 0, 0, 2.5, 0, 0, -2.5, 0, 0.5]), 'VEC3'),
+    _INSTANCE_ID: addAccessor(new Float32Array([0, 1, 2]), 'SCALAR'),
+  } } });
+  json.extensionsUsed = [...new Set([...(json.extensionsUsed || []), 'EXT_mesh_gpu_instancing'])];
+  writeGLB(dst, json, bin);
 }
 
 // ../shared/data/realworld/: every file, default settings (.gltf inputs have
@@ -212,8 +234,11 @@ export function makeInputs({ quick = false, log = console.log } = {}) {
   encode('wave-normals-recompute', normalsSrc, ['--target-normals', 'recompute', '--base', 'raw']);
   encode('wave-reuse', join(samples, 'wave-sheet.glb'), [], { derive: withReuse, browser: true, reuse: true });
   encode('bending-tube-reuse-raw', join(samples, 'bending-tube.glb'), ['--base', 'raw'], { derive: withReuse, reuse: true });
+  encode('wave-instanced', join(samples, 'wave-sheet.glb'), [], { derive: withInstancing, gpu: true, instanced: true });
   if (!quick) {
     encode('horse-gallop', join(SHARED, 'horse-gallop.glb'), [], { browser: true, dataset: true });
+    // The other sets of ../shared/data: the GPU path's tests (tests/gpu.test.mjs) and benchmark.
+    for (const set of ['dance', 'cow', 'chicken']) encode(set, join(SHARED, set + '.glb'), [], { gpu: true, dataset: true });
     for (const [name, file, extra] of realworldFiles()) encode(name, join(SHARED, 'realworld', file), [], { browser: true, realworld: true, ...extra });
     encode('robot-expressive-raw', join(SHARED, 'realworld/robot-expressive.glb'), ['--base', 'raw'], { browser: true, realworld: true });
   }

@@ -1,6 +1,8 @@
 // Node tests: the WebAssembly module itself, its decodes against the native
-// decoder (bit for bit, SHA-256 of the float32 targets), error handling, and
-// the GLTFLoader plugin on files three.js can parse in Node (no Draco there).
+// decoder (bit for bit, SHA-256 of the float32 targets), the factors of
+// decodeFeatures (their documented sum gives those bits; the ranges beside
+// them equal the CPU path's), error handling, and the GLTFLoader plugin on
+// files three.js can parse in Node (no Draco there), CPU and GPU paths.
 //
 // Run: node --test tests/node.test.mjs (run-tests.sh makes the inputs first)
 import { test } from 'node:test';
@@ -9,11 +11,12 @@ import { existsSync, readFileSync } from 'node:fs';
 import { gzipSync } from 'node:zlib';
 import { dirname, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { AnimationClip, AnimationMixer, Vector3 } from 'three';
+import { AnimationClip, AnimationMixer, Mesh, MeshStandardMaterial, ShaderMaterial, Vector3 } from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
 import { DMCDecoder, createDMCDecoder } from '../src/dmc-decoder.js';
 import { DMCMeshMorphCompression } from '../src/DMCMeshMorphCompression.js';
+import { gpuGeometry, gpuLimitReason, materialReason, reconstructTargets, unwrap } from '../src/dmc-gpu.js';
 import { makeInputs } from './make-inputs.mjs';
 import { readGLB, bufferViewBytes, compressedPrimitives, primitiveTriangles, accessorArray, targetData, sha256 } from './lib/glb.mjs';
 
@@ -164,6 +167,34 @@ for (const c of manifest.cases) {
     }
   });
 
+  test(`${c.name}: decodeFeatures: the factors of the native targets, and their ranges`, async () => {
+    for (const [variant, decoder] of DECODERS) {
+      await decoder.ready;
+      for (const s of streamsOf(c)) {
+        const where = `mesh ${s.mesh} primitive ${s.primitive} ${s.semantic} (${variant})`;
+        const parts = [];
+        for (const stream of s.streams) {
+          const info = decoder.info(stream);
+          const f = decoder.decodeFeatures(stream, s.triangles, s.base, { ranges: { convex: false, lo: -0.5, hi: 1.5 } });
+          assert.deepEqual([f.vertexCount, f.targetCount, f.basisSize], [info.vertexCount, info.targetCount, info.basisSize], where);
+          assert.equal(f.features.length, info.vertexCount * info.basisSize);
+          assert.equal(f.basis.length, 3 * info.targetCount * info.basisSize);
+          assert.equal(f.average.length, 3 * info.targetCount);
+          for (const x of f.features) assert.ok(Number.isInteger(x) && Math.abs(x) <= 2 ** 24, where + ': feature ' + x + ' is not an integer');
+          const targets = factorTargets(f);
+          parts.push(targets);
+          assert.deepEqual(f.ranges, foldRanges(targets, f.vertexCount, false, -0.5, 1.5), where + ': non-convex ranges');
+          const convex = await decoder.decodeFeaturesAsync(stream, s.triangles, s.base, { ranges: { convex: true, lo: 0, hi: 1 } });
+          assert.equal(sha256(convex.features, convex.basis, convex.average), sha256(f.features, f.basis, f.average), where + ': decodeFeaturesAsync differs');
+          assert.deepEqual(convex.ranges, foldRanges(targets, f.vertexCount, true, 0, 1), where + ': convex ranges');
+        }
+        const all = new Float32Array(parts.reduce((a, p) => a + p.length, 0));
+        parts.reduce((o, p) => { all.set(p, o); return o + p.length; }, 0);
+        if (s.expected) assert.equal(sha256(all), sha256(s.expected), where + ': the factors do not give the native targets');
+      }
+    }
+  });
+
   if (!c.draco || c.skinned) {
     test(`${c.name}: GLTFLoader plugin in Node gives the native targets`, { skip: c.draco && 'Draco in the file (no DRACOLoader in Node)' }, async () => {
       const gltf = await parseWithPlugin(c.compressed, DMCDecoder, { tangents: true });
@@ -226,6 +257,36 @@ for (const c of manifest.cases) {
       console.log(`# ${c.name}: ${checked} primitives through the plugin, ${plugin.stats.length} streams decoded`);
     });
   }
+}
+
+// dmc_decode's output from decodeFeatures' factors, by the documented sum
+// (float32: the average, then each product in order).
+function factorTargets({ vertexCount: V, targetCount: T, basisSize: N, features, basis, average }) {
+  const out = new Float32Array(T * V * 3), f32 = Math.fround;
+  for (let v = 0; v < V; ++v)
+    for (let r = 0; r < 3 * T; ++r) {
+      let acc = average[r];
+      for (let j = 0; j < N; ++j) acc = f32(acc + f32(features[v * N + j] * basis[r * N + j]));
+      out[(Math.floor(r / 3) * V + v) * 3 + (r % 3)] = acc;
+    }
+  return out;
+}
+
+// Each vertex's displacement range over the weights from the targets, as
+// the plugin's CPU path folds them (6 doubles per vertex: low xyz, high xyz).
+function foldRanges(targets, V, convex, lo, hi) {
+  const out = new Float64Array(6 * V), T = targets.length / (3 * V);
+  for (let v = 0; v < V; ++v)
+    for (let a = 0; a < 3; ++a) {
+      let l = 0, h = 0;
+      for (let t = 0; t < T; ++t) {
+        const x = targets[(t * V + v) * 3 + a];
+        if (convex) { if (x < l) l = x; if (x > h) h = x; } else { l += Math.min(lo * x, hi * x); h += Math.max(lo * x, hi * x); }
+      }
+      out[6 * v + a] = l;
+      out[6 * v + 3 + a] = h;
+    }
+  return out;
 }
 
 // The weights of |o| at every key of every clip (weight tracks only: the
@@ -294,6 +355,163 @@ test('errors: truncated, corrupt, wrong connectivity, wrong base', async () => {
   // The module still works afterwards.
   const again = DMCDecoder.decode(s.stream, s.triangles, s.base);
   assert.equal(sha256(again), sha256(s.expected.subarray(0, again.length)));
+});
+
+test('errors: decodeFeatures refuses what decode refuses', async () => {
+  await DMCDecoder.ready;
+  const c = manifest.cases.find((x) => x.name === 'wave-sheet');
+  const [{ streams: [stream], triangles, base }] = streamsOf(c);
+  const code = (f) => { try { f(); } catch (e) { return e.code; } return 0; };
+  assert.equal(code(() => DMCDecoder.decodeFeatures(stream.subarray(0, 20), triangles, base)), -2);
+  const bad = stream.slice();
+  bad[0] ^= 0xff;
+  assert.equal(code(() => DMCDecoder.decodeFeatures(bad, triangles, base)), -3);
+  const tris = triangles.slice();
+  [tris[0], tris[1]] = [tris[1], tris[0]];
+  assert.equal(code(() => DMCDecoder.decodeFeatures(stream, tris, base)), -8);
+  const moved = base.slice();
+  moved[0] += 1e-3;
+  assert.equal(code(() => DMCDecoder.decodeFeatures(stream, triangles, moved)), -11);
+  await assert.rejects(DMCDecoder.decodeFeaturesAsync(stream, triangles, moved), (e) => e.code === -11);
+  for (let i = 40; i < stream.length; i += 37) {
+    const x = stream.slice();
+    x[i] ^= 0x5a;
+    code(() => DMCDecoder.decodeFeatures(x, triangles, base, { ranges: { convex: true, lo: 0, hi: 1 } }));
+  }
+  const f = DMCDecoder.decodeFeatures(stream, triangles, base);
+  assert.equal(sha256(factorTargets(f)), sha256(DMCDecoder.decode(stream, triangles, base)), 'the module works after hostile input');
+});
+
+// GPU-path cases three.js can parse in Node (no Draco): every morph
+// primitive on the GPU path, its factors giving the native targets, the
+// CPU path's bounds, weights and names, no morph attributes for three.js.
+const GPU_NODE = manifest.cases.filter((c) => !c.draco && !c.fallback);
+for (const c of GPU_NODE) {
+  test(`${c.name}: GPU path in Node: the native targets' factors, the CPU path's bounds and weights`, async () => {
+    const gpu = await parseWithPlugin(c.compressed, DMCDecoder, { reconstruct: 'gpu' });
+    const cpu = await parseWithPlugin(c.compressed, DMCDecoder, { reconstruct: 'cpu' });
+    const dec = readGLB(c.decoded), comp = readGLB(c.compressed);
+    const g = geometries(gpu), k = geometries(cpu);
+    const plugin = gpu.parser.plugins.DMC_mesh_morph_compression;
+    let onGPU = 0;
+    for (const { mesh, primitive, ext } of compressedPrimitives(comp)) {
+      const key = mesh + '/' + primitive, geo = g.geometries.get(key), ref = k.geometries.get(key);
+      const dp = dec.json.meshes[mesh].primitives[primitive];
+      const fell = plugin.fallbacks.find((f) => f.mesh === mesh && f.primitive === primitive);
+      if (fell) {
+        assert.ok(ext.recomputeNormals, key + ': unexpected fallback: ' + fell.reason);
+        assert.ok(geo.morphAttributes.position, key + ': a fallback primitive has CPU targets');
+        continue;
+      }
+      ++onGPU;
+      assert.ok(gpuGeometry(geo), key + ': not on the GPU path');
+      assert.equal(geo.morphAttributes.position, undefined, key + ': three.js would build its morph texture');
+      assert.equal(geo.morphAttributes.normal, undefined);
+      assert.equal(sha256(reconstructTargets(geo)), sha256(targetData(dec, dp)), key + ': factors differ from the native targets');
+      if (ext.attributes && ext.attributes.NORMAL !== undefined)
+        assert.equal(sha256(reconstructTargets(geo, 'normal')), sha256(targetData(dec, dp, 'NORMAL')), key + ': normal factors differ');
+      assert.ok(geo.boundingBox.equals(ref.boundingBox), key + ': bounding box differs from the CPU path\'s');
+      assert.ok(geo.boundingSphere.equals(ref.boundingSphere), key + ': bounding sphere differs from the CPU path\'s');
+      for (const [o, r] of g.objects.get(key).map((o, i) => [o, k.objects.get(key)[i]])) {
+        assert.deepEqual(o.morphTargetInfluences, r.morphTargetInfluences);
+        assert.deepEqual(o.morphTargetDictionary, r.morphTargetDictionary);
+        if (o.isSkinnedMesh) {
+          assert.ok(o.boundingBox.equals(r.boundingBox) && o.boundingSphere.equals(r.boundingSphere), key + ': skinned bounds differ');
+          checkSkinnedBounds(o, key, clipPoses(gpu, o));
+        }
+        checkVertexPositions(o, r, key);
+      }
+    }
+    assert.ok(onGPU > 0 || compressedPrimitives(comp).every(({ ext }) => ext.recomputeNormals), 'no primitive on the GPU path');
+    console.log(`# ${c.name}: ${onGPU} primitive(s) on the GPU path, factors = native targets, bounds = CPU path's; ` +
+      `${plugin.fallbacks.length} fallback(s)${plugin.fallbacks.map((f) => ': ' + f.reason).join('')}`);
+  });
+}
+
+// getVertexPosition (raycasts, skinned bounds) follows the weights on the
+// GPU path as three.js's own does on the CPU path: random weights, a
+// clone with weights of its own.
+function checkVertexPositions(o, r, key) {
+  let seed = 99;
+  const random = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
+  const a = new Vector3(), b = new Vector3();
+  const copy = o.clone(), refCopy = r.clone();
+  for (const [x, y] of [[o, r], [copy, refCopy]]) {
+    const w = x.morphTargetInfluences.map(() => random());
+    w.forEach((v, i) => { x.morphTargetInfluences[i] = v; y.morphTargetInfluences[i] = v; });
+    let worst = 0, extent = 0;
+    for (let v = 0; v < x.geometry.attributes.position.count; v += 7) {
+      x.getVertexPosition(v, a);
+      y.getVertexPosition(v, b);
+      worst = Math.max(worst, a.distanceTo(b));
+      extent = Math.max(extent, b.length());
+    }
+    assert.ok(worst <= 1e-5 * extent, `${key}: getVertexPosition ${worst} from the CPU path's (extent ${extent})`);
+  }
+  assert.notEqual(copy.material, undefined);
+  assert.equal(unwrap(copy.material), unwrap(o.material), key + ': the clone renders with the same material');
+}
+
+test('GPU path: fallbacks to the CPU path, said once, for what the shader cannot take', async () => {
+  // A material plugin that gives every material a ShaderMaterial without three.js's morph chunks.
+  const c = manifest.cases.find((x) => x.name === 'skinned-face-raw');
+  const buf = readFileSync(c.compressed);
+  const loader = new GLTFLoader();
+  loader.register(() => ({ name: 'test_shader_material', getMaterialType: () => ShaderMaterial }));
+  loader.register((p) => new DMCMeshMorphCompression(p, DMCDecoder, { reconstruct: 'gpu' }));
+  const warnings = [];
+  const warn = console.warn;
+  console.warn = (m) => warnings.push(String(m));
+  let gltf;
+  try {
+    gltf = await loader.parseAsync(buf.buffer.slice(buf.byteOffset, buf.byteOffset + buf.byteLength), '');
+  } finally {
+    console.warn = warn;
+  }
+  const plugin = gltf.parser.plugins.DMC_mesh_morph_compression;
+  assert.equal(plugin.fallbacks.length, 2);
+  for (const f of plugin.fallbacks) assert.match(f.reason, /ShaderMaterial whose vertex shader lacks/);
+  assert.equal(warnings.filter((w) => /mesh 0 primitive 0 is reconstructed on the CPU/.test(w)).length, 1, 'said once: ' + warnings.join(' | '));
+  const dec = readGLB(c.decoded);
+  for (const { mesh, primitive } of compressedPrimitives(readGLB(c.compressed))) {
+    const key = mesh + '/' + primitive, geo = geometries(gltf).geometries.get(key);
+    assert.equal(gpuGeometry(geo), null);
+    const dp = dec.json.meshes[mesh].primitives[primitive];
+    assert.equal(sha256(...geo.morphAttributes.position.map((a) => a.array)), sha256(targetData(dec, dp)), key + ': CPU targets');
+  }
+  console.log('# ' + warnings[0]);
+  // recomputeNormals needs the targets (area-weighted normals of each target).
+  const rc = manifest.cases.find((x) => x.name === 'wave-normals-recompute');
+  const r = await parseWithPlugin(rc.compressed, DMCDecoder, { reconstruct: 'gpu' });
+  assert.match(r.parser.plugins.DMC_mesh_morph_compression.fallbacks[0].reason, /recomputeNormals/);
+  // Device limits: the feature texture's size, and what materials can be patched.
+  assert.match(gpuLimitReason(1 << 24, [1024]), /exceed a 2048 x 2048 x 256 texture/);
+  assert.equal(gpuLimitReason(1000000, [11]), null);
+  assert.equal(materialReason(new MeshStandardMaterial()), null);
+  assert.match(materialReason(new ShaderMaterial()), /lacks three.js's morph target chunks/);
+  assert.equal(materialReason(new ShaderMaterial({ vertexShader: '#include <morphtarget_pars_vertex>\nvoid main() {\n#include <morphtarget_vertex>\n}' })), null);
+  assert.throws(() => new DMCMeshMorphCompression(gltf.parser, DMCDecoder, { reconstruct: 'shader' }), /reconstruct must be/);
+});
+
+test('GPU path: a mesh built by hand from a GPU geometry and material, and material swaps, keep the GPU path', async () => {
+  const c = manifest.cases.find((x) => x.name === 'bending-tube-raw');
+  const gltf = await parseWithPlugin(c.compressed, DMCDecoder, { reconstruct: 'gpu' });
+  const o = [...geometries(gltf).objects.get('0/0')][0];
+  assert.equal(o.material.isDMCDerivative, true);
+  const source = unwrap(o.material);
+  o.material.roughness = 0.25;  // forwarded to the material the mesh was given
+  assert.equal(source.roughness, 0.25);
+  const other = new MeshStandardMaterial({ color: 0xff0000 });
+  o.material = other;
+  assert.equal(unwrap(o.material), other, 'an assigned material is wrapped');
+  assert.equal(o.material.color, other.color);
+  assert.equal(o.material.id !== other.id, true);
+  const byHand = new Mesh(o.geometry, o.material);
+  assert.equal(unwrap(byHand.material), other);
+  byHand.morphTargetInfluences = o.morphTargetInfluences.slice();
+  const p = new Vector3();
+  byHand.morphTargetInfluences[3] = 1;
+  assert.ok(byHand.getVertexPosition(0, p), 'the hand-made mesh computes positions');
 });
 
 test('decoders from bytes and compiled modules; plugin errors', async () => {

@@ -1,0 +1,669 @@
+// dmc-gpu.js - the plugin's GPU path: morph targets reconstructed in the
+// vertex shader from the stream's factors, with V x N memory instead of
+// three.js's V x T morph texture.
+//
+// A target is average + features x basis, and a weighted sum of targets is
+// linear in the weights, so for weights w the displacement of vertex v is
+//   sum_t w_t a_t + sum_j c_vj (sum_t w_t E_j(t)),
+// one vec3 A and one vec3 B_j per feature slot j, which the CPU forms from
+// the mesh's morphTargetInfluences (T x N work) and the shader combines with
+// the vertex's N integer features (N multiply-adds), before skinning.
+//
+// Data:
+//   features  RGBA32I 2D array texture, 2048 wide (the WebGL2 minimum, so no
+//             renderer is needed at load time): vertex v's K texels at
+//             v * K .. v * K + K - 1; each texel holds 8 features as 16-bit
+//             halves when every feature fits (channel c: slot c low, slot
+//             4 + c high), else 4 as 32-bit integers. Chunks (streams) follow
+//             each other slot by slot, position chunks first; the normal
+//             chunks start on a texel of their own.
+//   vectors   per object: A of the positions, A of the normals, then for
+//             every group of 4 slots the x, y and z components of their B.
+//             In a uniform array when the chunks the weights touch fit
+//             there (only those are sent), else in an RGBA32F texture of all
+//             of them; one block of rows per instance when an InstancedMesh
+//             has per-instance weights (setMorphAt), which needs the texture.
+// The shader walks only the texel ranges of chunks some weight touches
+// (dmcRanges), as three.js skips zero influences.
+//
+// Materials are not patched in place (a glTF material may be shared with
+// meshes that have no dmc data): the mesh renders through a derivative, a
+// Proxy that forwards every property to the material it wraps except its id
+// and hooks. Its onBeforeCompile runs the wrapped material's own hook, then
+// inserts the reconstruction after three.js's morph chunks, so any built-in
+// material (and a ShaderMaterial that includes the morph chunks) works. One
+// derivative serves every object drawn with it: before each draw it points
+// its uniforms at that object's textures and takes a new id, which makes
+// three.js upload them (it re-uploads material uniforms when the material id
+// changes). Shadows use derivatives of MeshDepthMaterial and
+// MeshDistanceMaterial through customDepthMaterial / customDistanceMaterial
+// and onBeforeShadow (material hooks do not run in shadow passes).
+import {
+  DataArrayTexture, DataTexture, Float32BufferAttribute, FloatType, IntType, ByteType, MeshDepthMaterial,
+  MeshDistanceMaterial, NearestFilter, RGBAFormat, RGBAIntegerFormat, ShaderLib,
+} from 'three';
+
+const NAME = 'DMC_mesh_morph_compression';
+const WIDTH_BITS = 11;
+const WIDTH = 1 << WIDTH_BITS;           // texels per row of both textures
+const LAYER_TEXELS = WIDTH * WIDTH;      // rows are 2048 at most (WebGL2 minimum)
+const MAX_LAYERS = 256;                  // MAX_ARRAY_TEXTURE_LAYERS minimum
+const MAX_RANGES = 16;                   // texel ranges per draw, positions and normals
+const HEADER = 2;                        // A of positions, A of normals
+const FLAG_INSTANCED = 1, FLAG_UNIFORMS = 2, FLAG_PACKED = 4;  // dmcLayout.w
+
+const GEOMETRIES = new WeakMap();        // BufferGeometry -> GPU data (see prepareGeometry)
+const STATES = new WeakMap();            // Object3D -> per-object vectors
+const ATTACHED = new WeakSet();
+const DERIVED = { main: new WeakMap(), depth: new WeakMap(), distance: new WeakMap() };
+const DEFAULT_DEPTH = { depth: new WeakMap(), distance: new WeakMap() };
+let nextMaterialId = 2 ** 30;            // above any id three.js hands out
+const warned = new Set();
+
+function warnOnce(key, message) {
+  if (warned.has(key)) return;
+  warned.add(key);
+  console.warn(message);
+}
+
+// ---- limits and patchability -------------------------------------------------
+
+// Slot layout of a primitive's chunks: position chunks from slot 0, normal
+// chunks from the next texel; returns the first slot of each and K.
+function slotLayout(positionSizes, normalSizes, perTexel) {
+  let slot = 0;
+  const position = positionSizes.map((n) => { const s0 = slot; slot += n; return s0; });
+  if (normalSizes.length) slot = Math.ceil(slot / perTexel) * perTexel;
+  const normal = normalSizes.map((n) => { const s0 = slot; slot += n; return s0; });
+  return { position, normal, K: Math.ceil(slot / perTexel) };
+}
+
+/** Why a primitive of V vertices with these chunk basis sizes cannot use the GPU path, or null. */
+export function gpuLimitReason(V, positionSizes, normalSizes = []) {
+  const { K } = slotLayout(positionSizes, normalSizes, 8);
+  if (V * K > MAX_LAYERS * LAYER_TEXELS)
+    return `${V} vertices x ${K} feature texels exceed a 2048 x 2048 x ${MAX_LAYERS} texture`;
+  if (HEADER + 6 * K > LAYER_TEXELS) return `${K} feature texels per vertex exceed the vector texture`;
+  return null;
+}
+
+// Vertex uniform vectors the reconstruction may take: what the device has
+// beyond a margin for three.js's own (0: vectors always in the texture).
+function uniformCapacity(renderer) {
+  const max = renderer && renderer.capabilities ? renderer.capabilities.maxVertexUniforms : 0;
+  return max >= 512 ? Math.min(1024, max - 256) : 0;
+}
+
+// The chunks the reconstruction goes after; both must be in the vertex shader.
+const ANCHORS = ['#include <morphtarget_pars_vertex>', '#include <morphtarget_vertex>'];
+
+/** Why |material|'s vertex shader cannot take the reconstruction, or null. */
+export function materialReason(material) {
+  const list = Array.isArray(material) ? material : [material];
+  for (const m of list) {
+    if (!m) return 'no material';
+    if (m.isRawShaderMaterial) return 'a RawShaderMaterial';
+    const source = m.isShaderMaterial ? m.vertexShader : ShaderLib[shaderName(m)] && ShaderLib[shaderName(m)].vertexShader;
+    if (source === undefined) return 'a ' + m.type + ' (no vertex shader known)';
+    if (!ANCHORS.every((a) => source.includes(a))) return 'a ' + m.type + ' whose vertex shader lacks three.js\'s morph target chunks';
+  }
+  return null;
+}
+
+const SHADER_NAMES = {
+  MeshDepthMaterial: 'depth', MeshDistanceMaterial: 'distance', MeshNormalMaterial: 'normal', MeshBasicMaterial: 'basic',
+  MeshLambertMaterial: 'lambert', MeshPhongMaterial: 'phong', MeshToonMaterial: 'toon', MeshStandardMaterial: 'physical',
+  MeshPhysicalMaterial: 'physical', MeshMatcapMaterial: 'matcap', LineBasicMaterial: 'basic', LineDashedMaterial: 'dashed',
+  PointsMaterial: 'points', ShadowMaterial: 'shadow',
+};
+function shaderName(m) {
+  return SHADER_NAMES[m.type];
+}
+
+// ---- geometry data -------------------------------------------------------------
+
+// Packs every chunk's features into the texture layout (see the top).
+function featureTexture(V, K, chunks, packed) {
+  const texels = Math.max(1, V * K);
+  const layers = Math.ceil(texels / LAYER_TEXELS);
+  const rows = layers > 1 ? WIDTH : Math.ceil(texels / WIDTH);
+  const data = new Int32Array(WIDTH * rows * layers * 4);
+  const perTexel = packed ? 8 : 4;
+  for (const c of chunks) {
+    const N = c.basisSize;
+    for (let v = 0; v < V; ++v)
+      for (let j = 0; j < N; ++j) {
+        const s = c.s0 + j, k = (s / perTexel) | 0, i = 4 * (v * K + k);
+        const x = c.features[v * N + j];
+        if (!packed) data[i + (s & 3)] = x;
+        else if ((s & 7) < 4) data[i + (s & 3)] |= x & 0xffff;
+        else data[i + (s & 3)] |= x << 16;
+      }
+  }
+  const texture = new DataArrayTexture(data, WIDTH, rows, layers);
+  texture.format = RGBAIntegerFormat;
+  texture.type = IntType;
+  texture.internalFormat = 'RGBA32I';
+  texture.minFilter = texture.magFilter = NearestFilter;
+  texture.generateMipmaps = false;
+  texture.needsUpdate = true;
+  return { texture, data, bytes: data.byteLength };
+}
+
+function fitsHalves(chunks) {
+  for (const c of chunks) for (let i = 0; i < c.features.length; ++i) if (c.features[i] < -32768 || c.features[i] > 32767) return false;
+  return true;
+}
+
+/**
+ * Registers the GPU data of |geometry|: |position| and |normal| are lists of
+ * chunks { first, targetCount, basisSize, features, basis, average } in
+ * target order (normal may be empty); |names| the targets' names. The features
+ * are kept only in the texture's data (they are integers); the chunks keep
+ * basis and average for the per-frame vectors. Returns { bytes, texelsPerVertex, packed }.
+ */
+export function prepareGeometry(geometry, { position, normal = [], targetCount, names }) {
+  const V = geometry.attributes.position.count;
+  const packed = fitsHalves([...position, ...normal]), perTexel = packed ? 8 : 4;
+  const slots = slotLayout(position.map((c) => c.basisSize), normal.map((c) => c.basisSize), perTexel);
+  const place = (list, starts) => list.map((c, i) => ({ first: c.first, targetCount: c.targetCount, basisSize: c.basisSize,
+    basis: c.basis, average: c.average, s0: starts[i], features: c.features }));
+  const pos = place(position, slots.position), nrm = place(normal, slots.normal);
+  const K = slots.K;
+  const { texture, data, bytes } = featureTexture(V, K, [...pos, ...nrm], packed);
+  for (const c of [...pos, ...nrm]) delete c.features;  // the texture data holds them
+  const g = { mode: 'gpu', V, K, T: targetCount, packed, perTexel, position: pos, normal: nrm, texture, data, bytes, reason: null, names: names || [] };
+  GEOMETRIES.set(geometry, g);
+  geometry.addEventListener('dispose', () => texture.dispose());
+  return { bytes, texelsPerVertex: K, packed };
+}
+
+/** Gives |copy| (a shallow copy of |geometry|, same vertices) the GPU data of |geometry|. */
+export function shareGPUData(copy, geometry) {
+  const g = GEOMETRIES.get(geometry);
+  if (!g) return;
+  GEOMETRIES.set(copy, g);
+  if (geometry.boundingBox) copy.boundingBox = geometry.boundingBox.clone();
+  if (geometry.boundingSphere) copy.boundingSphere = geometry.boundingSphere.clone();
+}
+
+/** The GPU data of |geometry| (null when it has none or fell back to the CPU). */
+export function gpuGeometry(geometry) {
+  const g = geometry && GEOMETRIES.get(geometry);
+  return g && g.mode === 'gpu' ? g : null;
+}
+
+// Feature j of chunk c at vertex v, from the texture's data.
+function feature(g, c, v, j) {
+  const s = c.s0 + j, x = g.data[4 * (v * g.K + ((s / g.perTexel) | 0)) + (s & 3)];
+  if (!g.packed) return x;
+  return (s & 7) < 4 ? (x << 16) >> 16 : x >> 16;
+}
+
+// Index of the vector texel of axis a of the group of slot s.
+const vectorIndex = (s, a) => HEADER + 3 * (s >> 2) + a;
+
+/**
+ * Every target of |semantic| ('position' or 'normal') as dmc_decode gives
+ * it, bit for bit: float32, the average first, then the products in order
+ * (Math.fround after each operation is exact float32 arithmetic: double
+ * has more than twice float32's precision). T x V x 3, target-major.
+ */
+export function reconstructTargets(geometry, semantic = 'position') {
+  const g = GEOMETRIES.get(geometry);
+  const chunks = g[semantic], V = g.V, f32 = Math.fround;
+  const out = new Float32Array(g.T * V * 3);
+  for (const c of chunks) {
+    const N = c.basisSize, row = new Float64Array(N);
+    for (let v = 0; v < V; ++v) {
+      for (let j = 0; j < N; ++j) row[j] = feature(g, c, v, j);
+      for (let r = 0; r < 3 * c.targetCount; ++r) {
+        let acc = c.average[r];
+        for (let j = 0, o = r * N; j < N; ++j) acc = f32(acc + f32(row[j] * c.basis[o + j]));
+        const t = c.first + ((r / 3) | 0);
+        out[(t * V + v) * 3 + (r % 3)] = acc;
+      }
+    }
+  }
+  return out;
+}
+
+// A material the derivative cannot patch (or a device limit met late): the
+// geometry gets CPU targets, bit-identical to dmc_decode, from its factors.
+function fallBack(geometry, g, why) {
+  if (g.mode !== 'gpu') return;
+  g.mode = 'cpu';
+  g.reason = why;
+  warnOnce('late:' + geometry.uuid, `${NAME}: GPU reconstruction unavailable for ${geometry.name || 'a geometry'} (${why}); ` +
+    'its targets are now reconstructed on the CPU');
+  const names = g.names || [];
+  for (const semantic of ['position', 'normal']) {
+    if (!g[semantic].length) continue;
+    const data = reconstructTargets(geometry, semantic), V = g.V, list = [];
+    for (let t = 0; t < g.T; ++t) {
+      const a = new Float32BufferAttribute(data.subarray(t * V * 3, (t + 1) * V * 3), 3);
+      if (names[t] !== undefined) a.name = String(names[t]);
+      list.push(a);
+    }
+    geometry.morphAttributes[semantic] = list;
+  }
+  geometry.morphTargetsRelative = true;
+  g.texture.dispose();
+}
+
+// ---- per-object vectors ----------------------------------------------------------
+
+function stateFor(object, g) {
+  const s = STATES.get(object);
+  const instances = instanceRows(object, g);
+  if (s && s.g === g && s.instances === instances) return s;
+  if (s) s.texture.dispose();
+  const perInstance = HEADER + 3 * (g.K * g.perTexel / 4);
+  const width = Math.min(WIDTH, perInstance), rows = Math.ceil(perInstance / width);
+  const data = new Float32Array(width * rows * instances * 4);
+  const texture = new DataTexture(data, width, rows * instances, RGBAFormat, FloatType);
+  texture.minFilter = texture.magFilter = NearestFilter;
+  texture.generateMipmaps = false;
+  const n = Math.max(1, ...g.position.map((c) => c.basisSize), ...g.normal.map((c) => c.basisSize));
+  const state = {
+    g, instances, texture, data, width, rows, weights: null, active: new Uint8Array(g.position.length + g.normal.length),
+    textureRanges: new Int32Array(4 * MAX_RANGES), uniformRanges: new Int32Array(4 * MAX_RANGES), counts: new Int32Array(2),
+    compact: new Float32Array(4 * HEADER), compactVectors: HEADER, layout: new Int32Array(4), scratch: new Float64Array(3 * n),
+  };
+  STATES.set(object, state);
+  if (!s) object.addEventListener('dispose', () => STATES.get(object).texture.dispose());
+  return state;
+}
+
+// Vector rows: one per instance when an InstancedMesh has per-instance
+// weights (InstancedMesh.setMorphAt) and they fit, else one.
+function instanceRows(object, g) {
+  if (!object.isInstancedMesh || !object.morphTexture || object.count <= 1) return 1;
+  const perInstance = HEADER + 3 * (g.K * g.perTexel / 4);
+  const rows = Math.ceil(perInstance / Math.min(WIDTH, perInstance));
+  if (rows * object.count <= WIDTH) return object.count;
+  warnOnce('instances:' + object.uuid, `${NAME}: ${object.count} instances with weights of their own exceed the vector ` +
+    'texture; every instance shows the mesh\'s morphTargetInfluences');
+  return 1;
+}
+
+// The weights of every instance row, concatenated (T each).
+function currentWeights(object, s, T) {
+  const inf = object.morphTargetInfluences || [];
+  if (s.instances === 1) return inf;
+  // InstancedMesh.setMorphAt rows: the base influence, then T weights.
+  const src = object.morphTexture.image.data, out = new Float32Array(T * s.instances);
+  for (let i = 0; i < s.instances; ++i) out.set(src.subarray(i * (T + 1) + 1, i * (T + 1) + 1 + T), i * T);
+  return out;
+}
+
+function sameWeights(a, b) {
+  if (!a || a.length !== b.length) return false;
+  for (let i = 0; i < a.length; ++i) if (a[i] !== b[i]) return false;
+  return true;
+}
+
+// Recomputes the vectors when the weights changed since the last draw.
+function update(object, s) {
+  const g = s.g, w = currentWeights(object, s, g.T);
+  if (sameWeights(s.weights, w)) return;
+  s.weights = Float64Array.from(w);
+  s.data.fill(0);
+  s.active.fill(0);
+  const stride = s.width * s.rows * 4;
+  for (let i = 0; i < s.instances; ++i) {
+    const row = s.data.subarray(i * stride, (i + 1) * stride);
+    formVectors(g.position, w, i * g.T, row, 0, s, 0);
+    formVectors(g.normal, w, i * g.T, row, 1, s, g.position.length);
+  }
+  const p = activeRanges(g, g.position, s.active, 0), n = activeRanges(g, g.normal, s.active, g.position.length);
+  s.counts[0] = p.length;
+  s.counts[1] = n.length;
+  writeRanges(g, [...p, ...n], s);
+  s.texture.needsUpdate = true;
+}
+
+// A (texel |header|) and every chunk's B_j of one instance row, in double.
+function formVectors(chunks, w, w0, row, header, s, activeOffset) {
+  let ax = 0, ay = 0, az = 0;
+  chunks.forEach((c, ci) => {
+    const N = c.basisSize, b = s.scratch;
+    b.fill(0, 0, 3 * N);
+    let any = false;
+    for (let t = 0; t < c.targetCount; ++t) {
+      const x = w[w0 + c.first + t];
+      if (!x) continue;
+      any = true;
+      ax += x * c.average[3 * t]; ay += x * c.average[3 * t + 1]; az += x * c.average[3 * t + 2];
+      for (let a = 0; a < 3; ++a)
+        for (let j = 0, o = (3 * t + a) * N; j < N; ++j) b[a * N + j] += x * c.basis[o + j];
+    }
+    if (!any) return;
+    s.active[activeOffset + ci] = 1;
+    for (let a = 0; a < 3; ++a)
+      for (let j = 0; j < N; ++j) {
+        const slot = c.s0 + j;
+        row[4 * vectorIndex(slot, a) + (slot & 3)] = b[a * N + j];
+      }
+  });
+  row[4 * header] = ax; row[4 * header + 1] = ay; row[4 * header + 2] = az;
+}
+
+// The texel ranges [k0, k1) of the active chunks, merged where they touch
+// or share a texel; when there are more than half of MAX_RANGES, the
+// closest ones are joined (the slots between them have zero vectors, so
+// the sum is unchanged).
+function activeRanges(g, chunks, active, offset) {
+  const list = [];
+  chunks.forEach((c, i) => {
+    if (!active[offset + i] || !c.basisSize) return;
+    const k0 = Math.floor(c.s0 / g.perTexel), k1 = Math.ceil((c.s0 + c.basisSize) / g.perTexel);
+    const last = list[list.length - 1];
+    if (last && last[1] >= k0) last[1] = Math.max(last[1], k1); else list.push([k0, k1]);
+  });
+  while (list.length > MAX_RANGES / 2) {
+    let best = 0;
+    for (let i = 1; i + 1 < list.length; ++i) if (list[i + 1][0] - list[i][1] < list[best + 1][0] - list[best][1]) best = i;
+    list.splice(best, 2, [list[best][0], list[best + 1][1]]);
+  }
+  return list;
+}
+
+// Both forms of the ranges: (k0, k1, index of the first vector) into the
+// whole vector layout (texture) and into the compact uniform array (the
+// header, then only the vectors of these texels, in order).
+function writeRanges(g, list, s) {
+  const perTexel = 3 * (g.perTexel / 4);
+  let total = HEADER;
+  for (const [k0, k1] of list) total += (k1 - k0) * perTexel;
+  if (s.compact.length < 4 * total) s.compact = new Float32Array(4 * total);
+  s.compact.set(s.data.subarray(0, 4 * HEADER));
+  let o = HEADER;
+  list.forEach(([k0, k1], i) => {
+    const from = HEADER + k0 * perTexel, count = (k1 - k0) * perTexel;
+    s.textureRanges.set([k0, k1, from, 0], 4 * i);
+    s.uniformRanges.set([k0, k1, o, 0], 4 * i);
+    s.compact.set(s.data.subarray(4 * from, 4 * (from + count)), 4 * o);
+    o += count;
+  });
+  s.compactVectors = total;
+}
+
+/** Displacement of vertex |index| for the object's current weights, added to |target| (Vector3). */
+function addDisplacement(object, g, index, target) {
+  const s = stateFor(object, g);
+  update(object, s);
+  const d = s.data;
+  let x = d[0], y = d[1], z = d[2];
+  g.position.forEach((c, ci) => {
+    if (!s.active[ci]) return;
+    for (let j = 0; j < c.basisSize; ++j) {
+      const f = feature(g, c, index, j);
+      if (!f) continue;
+      const slot = c.s0 + j, o = 4 * vectorIndex(slot, 0) + (slot & 3);
+      x += f * d[o]; y += f * d[o + 4]; z += f * d[o + 8];
+    }
+  });
+  target.x += x; target.y += y; target.z += z;
+}
+
+// ---- shader ------------------------------------------------------------------------
+
+function pars(capacity) {
+  return /* glsl */`
+uniform highp isampler2DArray dmcFeatures;
+uniform highp sampler2D dmcVectors;
+uniform ivec4 dmcLayout;        // feature texels per vertex, vector texture width, rows per instance, flags
+uniform ivec4 dmcRanges[ ${MAX_RANGES} ];  // feature texels [x, y), their first vector z
+uniform ivec2 dmcRangeCount;    // position ranges [0, x), normal ranges [x, x + y)
+uniform vec4 dmcVec[ ${Math.max(1, capacity)} ];
+vec4 dmcVector( int i ) {
+	if ( ( dmcLayout.w & ${FLAG_UNIFORMS} ) != 0 ) return dmcVec[ i ];
+	int row = ( dmcLayout.w & ${FLAG_INSTANCED} ) != 0 ? gl_InstanceID * dmcLayout.z : 0;
+	return texelFetch( dmcVectors, ivec2( i % dmcLayout.y, row + i / dmcLayout.y ), 0 );
+}
+vec3 dmcGroup( vec4 f, int o ) {
+	return vec3( dot( f, dmcVector( o ) ), dot( f, dmcVector( o + 1 ) ), dot( f, dmcVector( o + 2 ) ) );
+}
+vec3 dmcMorph( int header, int r0, int r1 ) {
+	vec3 d = dmcVector( header ).xyz;
+	int base = gl_VertexID * dmcLayout.x;
+	bool packed = ( dmcLayout.w & ${FLAG_PACKED} ) != 0;
+	for ( int r = r0; r < r1; r ++ ) {
+		ivec4 range = dmcRanges[ r ];
+		int o = range.z;
+		for ( int k = range.x; k < range.y; k ++ ) {
+			int i = base + k;
+			ivec4 t = texelFetch( dmcFeatures, ivec3( i & ${WIDTH - 1}, ( i >> ${WIDTH_BITS} ) & ${WIDTH - 1}, i >> ${2 * WIDTH_BITS} ), 0 );
+			if ( packed ) {
+				d += dmcGroup( vec4( ( t << 16 ) >> 16 ), o ) + dmcGroup( vec4( t >> 16 ), o + 3 );
+				o += 6;
+			} else {
+				d += dmcGroup( vec4( t ), o );
+				o += 3;
+			}
+		}
+	}
+	return d;
+}
+`;
+}
+
+// Returns false when the shader lacks the chunks (see ANCHORS).
+function patchShader(shader, uniforms, capacity) {
+  let vs = shader.vertexShader;
+  if (!ANCHORS.every((a) => vs.includes(a))) return false;
+  vs = vs.replace(ANCHORS[0], ANCHORS[0] + '\n' + pars(capacity));
+  vs = vs.replace(ANCHORS[1], ANCHORS[1] + '\n\ttransformed += dmcMorph( 0, 0, dmcRangeCount.x );');
+  vs = vs.replace('#include <morphnormal_vertex>', '#include <morphnormal_vertex>\n\tobjectNormal += dmcMorph( 1, dmcRangeCount.x, dmcRangeCount.x + dmcRangeCount.y );');
+  // Per-instance weights are the vector rows here; three.js's chunk would
+  // need MORPHTARGETS_COUNT, which a geometry without morph attributes lacks.
+  vs = vs.replace('#include <morphinstance_vertex>', '');
+  shader.vertexShader = vs;
+  shader.uniforms = Object.assign({}, shader.uniforms, uniforms);
+  return true;
+}
+
+// ---- material derivatives ------------------------------------------------------------
+
+const EMPTY = {
+  features: (() => {
+    const t = new DataArrayTexture(new Int8Array(4), 1, 1, 1);
+    t.format = RGBAIntegerFormat; t.type = ByteType; t.internalFormat = 'RGBA8I';
+    t.minFilter = t.magFilter = NearestFilter; t.generateMipmaps = false; t.needsUpdate = true;
+    return t;
+  })(),
+  vectors: (() => {
+    const t = new DataTexture(new Float32Array(4), 1, 1, RGBAFormat, FloatType);
+    t.minFilter = t.magFilter = NearestFilter; t.generateMipmaps = false; t.needsUpdate = true;
+    return t;
+  })(),
+  ranges: new Int32Array(4 * MAX_RANGES), counts: new Int32Array(2), layout: new Int32Array([0, 1, 1, 0]),
+  uniforms: new Float32Array(4),
+};
+
+/** The material a derivative wraps (the argument itself when it is none). */
+export function unwrap(m) {
+  return m && m.isDMCDerivative ? m.dmcSource : m;
+}
+
+// The derivative of |source| (one per source and kind, shared by every object).
+function derive(source, kind) {
+  if (!source || source.isDMCDerivative) return source;
+  const cache = DERIVED[kind];
+  let d = cache.get(source);
+  if (d) return d;
+  const uniforms = {
+    dmcFeatures: { value: EMPTY.features }, dmcVectors: { value: EMPTY.vectors }, dmcLayout: { value: EMPTY.layout },
+    dmcRanges: { value: EMPTY.ranges }, dmcRangeCount: { value: EMPTY.counts }, dmcVec: { value: EMPTY.uniforms },
+  };
+  const own = {
+    id: nextMaterialId++, isDMCDerivative: true, get dmcState() { return own; }, dmcSource: source, dmcUniforms: uniforms, _listeners: undefined,
+    lastObject: null, lastGeometry: null, unpatchable: null, capacity: 0,
+    onBeforeCompile(shader, renderer) {
+      source.onBeforeCompile.call(d, shader, renderer);
+      own.capacity = uniformCapacity(renderer);
+      if (!patchShader(shader, uniforms, own.capacity)) own.unpatchable = 'its vertex shader (after onBeforeCompile) lacks three.js\'s morph target chunks';
+    },
+    customProgramCacheKey() {
+      return source.customProgramCacheKey() + '|' + NAME + '-gpu-2';
+    },
+    onBeforeRender(renderer, scene, camera, geometry, object, group) {
+      source.onBeforeRender.call(d, renderer, scene, camera, geometry, object, group);
+      bind(d, object, geometry);
+    },
+    dispose() {
+      source.dispose();
+    },
+  };
+  const forwardSet = new Set(['onBeforeCompile', 'customProgramCacheKey', 'onBeforeRender', 'dispose']);
+  const shell = Object.create(Object.getPrototypeOf(source));
+  d = new Proxy(shell, {
+    get(_, key, receiver) {
+      return Object.prototype.hasOwnProperty.call(own, key) ? own[key] : Reflect.get(source, key, receiver);
+    },
+    set(_, key, value) {
+      if (key === '_listeners') { own[key] = value; return true; }
+      if (!forwardSet.has(key) && Object.prototype.hasOwnProperty.call(own, key)) return true;  // read-only here
+      return Reflect.set(source, key, value);
+    },
+    has(_, key) { return key in own || key in source; },
+    ownKeys() { return [...new Set([...Reflect.ownKeys(source), ...Reflect.ownKeys(own)])]; },
+    getOwnPropertyDescriptor(_, key) {
+      const holder = Object.prototype.hasOwnProperty.call(own, key) ? own : source;
+      const desc = Reflect.getOwnPropertyDescriptor(holder, key);
+      return desc && { ...desc, configurable: true };
+    },
+    defineProperty(_, key, desc) { return Reflect.defineProperty(source, key, desc); },
+    deleteProperty(_, key) { return Reflect.deleteProperty(source, key); },
+  });
+  source.addEventListener('dispose', function gone() {
+    source.removeEventListener('dispose', gone);
+    cache.delete(source);
+    d.dispatchEvent({ type: 'dispose' });
+  });
+  cache.set(source, d);
+  return d;
+}
+
+// Before a draw of |object| with derivative |d|: its uniforms on the
+// object's textures, and a new id when the object changed (three.js then
+// uploads them; it skips uniform uploads while the material id repeats).
+function bind(d, object, geometry) {
+  const u = d.dmcUniforms, own = d.dmcState;
+  let g = gpuGeometry(geometry);
+  if (g && own.unpatchable) {
+    fallBack(geometry, GEOMETRIES.get(geometry), 'material ' + (d.name || d.type) + ': ' + own.unpatchable);
+    g = null;
+  }
+  if (g) {
+    if (!ATTACHED.has(object)) attach(object);  // a mesh built from our geometry and material by hand
+    const s = stateFor(object, g);
+    update(object, s);
+    // The uniform array only carries one row, and only while the vectors fit.
+    const uniform = s.instances === 1 && s.compactVectors <= own.capacity;
+    s.layout[0] = g.K;
+    s.layout[1] = s.width;
+    s.layout[2] = s.rows;
+    s.layout[3] = (s.instances > 1 ? FLAG_INSTANCED : 0) | (uniform ? FLAG_UNIFORMS : 0) | (g.packed ? FLAG_PACKED : 0);
+    u.dmcFeatures.value = g.texture;
+    u.dmcVectors.value = uniform ? EMPTY.vectors : s.texture;
+    u.dmcVec.value = uniform ? s.compact.subarray(0, 4 * s.compactVectors) : EMPTY.uniforms;
+    u.dmcLayout.value = s.layout;
+    u.dmcRanges.value = uniform ? s.uniformRanges : s.textureRanges;
+    u.dmcRangeCount.value = s.counts;
+  } else {
+    u.dmcFeatures.value = EMPTY.features;
+    u.dmcVectors.value = EMPTY.vectors;
+    u.dmcVec.value = EMPTY.uniforms;
+    u.dmcLayout.value = EMPTY.layout;
+    u.dmcRanges.value = EMPTY.ranges;
+    u.dmcRangeCount.value = EMPTY.counts;
+  }
+  if (object !== own.lastObject || geometry !== own.lastGeometry) {
+    own.id = nextMaterialId++;
+    own.lastObject = object;
+    own.lastGeometry = geometry;
+  }
+}
+
+// three.js's own shadow materials, one per material the mesh has (three.js
+// keeps variants per material too: their programs depend on its maps).
+function defaultShadowMaterial(kind, material) {
+  const cache = DEFAULT_DEPTH[kind];
+  let m = cache.get(material);
+  if (!m) {
+    m = kind === 'depth' ? new MeshDepthMaterial() : new MeshDistanceMaterial();
+    cache.set(material, m);
+  }
+  return m;
+}
+
+function wrapMaterial(m) {
+  return Array.isArray(m) ? m.map((x) => derive(unwrap(x), 'main')) : derive(unwrap(m), 'main');
+}
+
+/**
+ * Makes |object| (a Mesh, SkinnedMesh or InstancedMesh whose geometry has
+ * GPU data) render through the reconstruction: its material, shadow
+ * materials, onBeforeShadow, clone and getVertexPosition become the GPU
+ * path's, and whatever the application assigns to them later is wrapped in
+ * turn. Idempotent.
+ */
+export function attach(object) {
+  if (ATTACHED.has(object)) return;
+  ATTACHED.add(object);
+  let material = Array.isArray(object.material) ? object.material.map(unwrap) : unwrap(object.material);
+  let wrapped = wrapMaterial(material), wrappedFor = material;
+  Object.defineProperty(object, 'material', {
+    configurable: true, enumerable: true,
+    get() {
+      if (wrappedFor !== material) { wrapped = wrapMaterial(material); wrappedFor = material; }
+      return wrapped;
+    },
+    set(m) { material = Array.isArray(m) ? m.map(unwrap) : unwrap(m); },
+  });
+  const first = (m) => (Array.isArray(m) ? m[0] : m);
+  for (const [key, kind] of [['customDepthMaterial', 'depth'], ['customDistanceMaterial', 'distance']]) {
+    let custom = unwrap(object[key]);
+    Object.defineProperty(object, key, {
+      configurable: true, enumerable: true,
+      get() { return derive(custom || defaultShadowMaterial(kind, first(material)), kind); },
+      set(m) { custom = unwrap(m); },
+    });
+  }
+  let userShadowHook = Object.prototype.hasOwnProperty.call(object, 'onBeforeShadow') ? object.onBeforeShadow : null;
+  const shadowHook = function (renderer, obj, camera, shadowCamera, geometry, depthMaterial, group) {
+    if (depthMaterial && depthMaterial.isDMCDerivative) bind(depthMaterial, obj, geometry);
+    if (userShadowHook) userShadowHook.call(this, renderer, obj, camera, shadowCamera, geometry, depthMaterial, group);
+  };
+  Object.defineProperty(object, 'onBeforeShadow', {
+    configurable: true, enumerable: false, get() { return shadowHook; }, set(f) { userShadowHook = f; },
+  });
+  const proto = Object.getPrototypeOf(object);
+  object.clone = function (recursive) {
+    const copy = proto.clone.call(this, recursive);
+    attach(copy);
+    return copy;
+  };
+  object.getVertexPosition = function (index, target) {
+    const g = gpuGeometry(this.geometry);
+    if (!g) return proto.getVertexPosition.call(this, index, target);
+    target.fromBufferAttribute(this.geometry.attributes.position, index);
+    addDisplacement(this, g, index, target);
+    if (this.isSkinnedMesh) this.applyBoneTransform(index, target);
+    return target;
+  };
+}
+
+/** Bytes of |object|'s vector texture (0 before its first draw). */
+export function vectorBytes(object) {
+  const s = STATES.get(object);
+  return s ? s.data.byteLength : 0;
+}
+
+/** The feature texture of |object|'s geometry and its vector texture, or null (for accounting and tests). */
+export function gpuTextures(object) {
+  const g = object.geometry && gpuGeometry(object.geometry), s = STATES.get(object);
+  return g ? { features: g.texture, vectors: s ? s.texture : null } : null;
+}
