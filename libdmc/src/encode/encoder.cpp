@@ -141,6 +141,9 @@ int q8_for_budget(const Problem& pr, const Pca& pca, const std::vector<double>& 
   return hi;
 }
 
+// Relative difference of estimated sizes below the estimate's resolution.
+constexpr double kEqualSize = 0.002;
+
 struct Choice {
   uint32_t n = 0;
   int q8 = 0;
@@ -160,6 +163,7 @@ Choice search(const Problem& pr, const Pca& pca, const EncodeOptions& o, double 
 
   std::mutex mu;
   Choice best;
+  std::vector<Choice> seen;
   std::vector<uint32_t> done;
   auto evaluate = [&](const std::vector<uint32_t>& ns) {
     std::vector<uint32_t> todo;
@@ -184,6 +188,7 @@ Choice search(const Problem& pr, const Pca& pca, const EncodeOptions& o, double 
           double bits = estimate_bits(pr, pca, coef, ncoef, n, q8, o);
           std::lock_guard<std::mutex> lock(mu);
           ++*tried;
+          seen.push_back({n, q8, bits});
           if (bits < best.bits || (bits == best.bits && n < best.n)) best = {n, q8, bits};
         }
       });
@@ -200,7 +205,12 @@ Choice search(const Problem& pr, const Pca& pca, const EncodeOptions& o, double 
     evaluate(around);
     if (step == 1) break;
   }
-  return best;
+  // Decoding costs 2N operations per output float: among the sizes the
+  // estimate cannot tell apart from the smallest, the smallest N wins.
+  Choice pick = best;
+  for (const Choice& c : seen)
+    if (c.bits <= best.bits * (1 + kEqualSize) && c.n < pick.n) pick = c;
+  return pick;
 }
 
 }  // namespace
