@@ -24,7 +24,7 @@ namespace {
 
 using gltf::Json;
 
-const char* kVersions[] = {"v1.0"};
+const char* kVersions[] = {"v1.0", "v2.0"};
 
 std::string dir_of(const char* version) { return std::string(DMC_TESTS_DIR) + "/golden/" + version; }
 
@@ -50,6 +50,20 @@ std::string float_sha256(const std::vector<float>& v) {
   return test::sha256(bytes.data(), bytes.size());
 }
 
+// A manifest entry's chunk: 1.0 manifests have none (one stream per
+// attribute); from 2.0 on every entry names its chunk and first target.
+int64_t chunk_of(const Json& s) { return s.value("chunk", int64_t(0)); }
+size_t first_target_of(const Json& s) { return s.value("first_target", size_t(0)); }
+
+// The stream of a manifest entry among a document's streams, or nullptr.
+const gltf::StreamRef* find_ref(const std::vector<gltf::StreamRef>& refs, const Json& s) {
+  for (const auto& r : refs)
+    if (r.mesh == s["mesh"] && r.primitive == s["primitive"] && r.semantic == s["semantic"] &&
+        int64_t(r.chunk) == chunk_of(s))
+      return &r;
+  return nullptr;
+}
+
 struct GoldenStream {
   std::string label;
   std::vector<uint8_t> bytes;
@@ -71,10 +85,13 @@ std::vector<GoldenStream> golden_streams(const char* version) {
     std::vector<gltf::StreamRef> refs;
     EXPECT_TRUE(gltf::find_streams(doc, &refs).ok) << path;
     EXPECT_EQ(refs.size(), f["streams"].size()) << path;
-    for (const Json& s : f["streams"])
-      for (const auto& r : refs)
-        if (r.mesh == s["mesh"] && r.primitive == s["primitive"] && r.semantic == s["semantic"])
-          out.push_back({path + " " + r.semantic, std::vector<uint8_t>(r.data, r.data + r.size), s});
+    for (const Json& s : f["streams"]) {
+      const gltf::StreamRef* r = find_ref(refs, s);
+      EXPECT_NE(r, nullptr) << path << " " << s.dump();
+      if (r)
+        out.push_back({path + " " + r->semantic + " chunk " + std::to_string(chunk_of(s)),
+                       std::vector<uint8_t>(r->data, r->data + r->size), s});
+    }
   }
   return out;
 }
@@ -84,16 +101,26 @@ TEST(Golden, CoverTheFormat) {
     std::set<int> strategies, predictors;
     std::set<std::string> semantics;
     std::set<bool> draco;
+    bool zero_basis = false, one_vertex = false, no_triangles = false, chunked = false;
     for (const GoldenStream& g : golden_streams(version)) {
       strategies.insert(g.expect["strategy"].get<int>());
       predictors.insert(g.expect["predictor"].get<int>());
       semantics.insert(g.expect["semantic"].get<std::string>());
       draco.insert(g.expect["draco_base"].get<bool>());
+      zero_basis |= g.expect["basis_size"] == 0;
+      one_vertex |= g.expect["vertices"] == 1 && g.expect["basis_size"] != 0;
+      no_triangles |= g.expect["triangles"] == 0 && g.expect["basis_size"] != 0;
+      chunked |= chunk_of(g.expect) > 0;
     }
     EXPECT_EQ(strategies, (std::set<int>{0, 1, 2, 3})) << version;
     EXPECT_EQ(predictors, (std::set<int>{0, 1})) << version;
     EXPECT_TRUE(semantics.count("POSITION") && semantics.count("NORMAL")) << version;
     EXPECT_EQ(draco.size(), 2u) << version;
+    if (std::string(version) != "v1.0") {
+      // From 2.0 on the synthetic inputs (make_inputs.py) cover these too.
+      EXPECT_TRUE(semantics.count("TANGENT")) << version;
+      EXPECT_TRUE(zero_basis && one_vertex && no_triangles && chunked) << version;
+    }
   }
 }
 
@@ -102,26 +129,29 @@ TEST(Golden, CoverTheFormat) {
 TEST(Golden, StreamsDecodeToTheRecordedBits) {
   for (const char* version : kVersions) {
     Json m = manifest(version);
+    const unsigned major = unsigned(std::stoul(m["bitstream"].get<std::string>()));
     size_t checked = 0;
     for (const Json& f : m["files"]) {
       std::string path = dir_of(version) + "/" + f["file"].get<std::string>();
       gltf::Document doc;
       ASSERT_TRUE(gltf::load_document(path, &doc).ok) << path;
+      std::vector<gltf::StreamRef> refs;
+      ASSERT_TRUE(gltf::find_streams(doc, &refs).ok) << path;
       for (const Json& s : f["streams"]) {
         const Json& prim = doc.json["meshes"][s["mesh"].get<size_t>()]["primitives"][s["primitive"].get<size_t>()];
         gltf::BaseMesh base;
         ASSERT_TRUE(gltf::read_base_mesh(doc, prim, &base).ok) << path;
-        int view = gltf::stream_view(prim, s["semantic"].get<std::string>());
-        const uint8_t* data;
-        size_t size;
-        ASSERT_TRUE(gltf::buffer_view_bytes(doc, view, &data, &size).ok) << path;
+        const gltf::StreamRef* ref = find_ref(refs, s);
+        ASSERT_NE(ref, nullptr) << path << " " << s.dump();
+        const uint8_t* data = ref->data;
+        size_t size = ref->size;
         // An exact-size copy, so that AddressSanitizer sees any over-read.
         std::unique_ptr<uint8_t[]> copy(new uint8_t[size]);
         std::memcpy(copy.get(), data, size);
         EXPECT_EQ(test::sha256(copy.get(), size), s["stream_sha256"]) << path;
         dmc_info info;
         ASSERT_EQ(dmc_read_info(copy.get(), size, nullptr, &info, nullptr), DMC_OK) << path;
-        EXPECT_EQ(info.bitstream_major, 1u);
+        EXPECT_EQ(info.bitstream_major, major) << path;
         EXPECT_EQ(info.vertex_count, s["vertices"].get<uint32_t>());
         EXPECT_EQ(info.triangle_count, s["triangles"].get<uint32_t>());
         EXPECT_EQ(info.target_count, s["targets"].get<uint32_t>());
@@ -157,10 +187,13 @@ TEST(Golden, FilesDecodeToTheRecordedBits) {
       for (const Json& s : f["streams"]) {
         const Json& prim = doc.json["meshes"][s["mesh"].get<size_t>()]["primitives"][s["primitive"].get<size_t>()];
         std::string sem = s["semantic"];
+        // This stream's targets: all of them, or the chunk's.
+        const size_t first = first_target_of(s), count = s["targets"].get<size_t>();
+        ASSERT_LE(first + count, prim["targets"].size()) << path;
         std::vector<float> all;
-        for (const Json& t : prim["targets"]) {
+        for (size_t t = first; t < first + count; ++t) {
           std::vector<float> one;
-          ASSERT_TRUE(gltf::read_floats(doc, t[sem].get<int>(), 3, &one).ok);
+          ASSERT_TRUE(gltf::read_floats(doc, prim["targets"][t][sem].get<int>(), 3, &one).ok);
           all.insert(all.end(), one.begin(), one.end());
         }
         EXPECT_EQ(float_sha256(all), s["decoded_sha256"]) << path << " " << sem;
