@@ -309,32 +309,48 @@ bool decode_residuals2(const StreamHeader& h, Scratch& s, uint32_t events, RansD
 }
 
 // Stage C: feature vectors from predictions and residuals.
+// Every stored feature stays within [-2^24, 2^24] (a value outside marks the
+// stream corrupt and is clamped), so the parallelogram sum of three of them
+// plus a residual (below 2^27) fits 32 bits and the loops vectorise.
+constexpr int32_t kFeatureMax = int32_t(kMaxCodedMagnitude);
+inline int32_t clamp_feature(int32_t v, uint32_t& bad) {
+  bad |= uint32_t(v + kFeatureMax) > uint32_t(2 * kFeatureMax);
+  return v < -kFeatureMax ? -kFeatureMax : (v > kFeatureMax ? kFeatureMax : v);
+}
+
+void predict_parallelogram(const int32_t* c1, const int32_t* c2, const int32_t* c3, const int32_t* res, int32_t* out,
+                           uint32_t N, uint32_t& bad) {
+  for (uint32_t j = 0; j < N; ++j) out[j] = clamp_feature(c1[j] + c2[j] - c3[j] + res[j], bad);
+}
+
+void predict_weighted(const int32_t* c1, const int32_t* c2, const int32_t* c3, const int32_t* res, GateWeights w,
+                      int32_t* out, uint32_t N, uint32_t& bad) {
+  for (uint32_t j = 0; j < N; ++j)
+    out[j] = clamp_feature(int32_t(gate_prediction(c1, c2, c3, j, w) + res[j]), bad);
+}
+
 bool predict_features(const StreamHeader& h, Scratch& s, uint32_t events, Error& err) {
   const uint32_t N = h.basis_size;
-  bool bad = false;
+  uint32_t bad = 0;
   for (uint32_t i = 0; i < events; ++i) {
     const Event& e = s.events[i];
     int32_t* out = s.features + size_t(e.v) * N;
     if (!e.gate) {
       const int32_t* rows[2] = {s.features + size_t(e.a) * N, s.features + size_t(e.b) * N};
-      for (uint32_t j = 0; j < N; ++j) {
-        int64_t value = seed_prediction(rows, e.n, j) + out[j];
-        bad |= value > kMaxCodedMagnitude || value < -kMaxCodedMagnitude;
-        out[j] = int32_t(value);
-      }
+      for (uint32_t j = 0; j < N; ++j) out[j] = clamp_feature(int32_t(seed_prediction(rows, e.n, j) + out[j]), bad);
       continue;
     }
     const int32_t* c1 = s.features + size_t(e.a) * N;
     const int32_t* c2 = s.features + size_t(e.b) * N;
     const int32_t* c3 = s.features + size_t(e.c) * N;
     const int32_t* res = s.residuals + size_t(e.v) * N;
-    GateWeights w;
-    w.a = e.wa;
-    w.b = e.wb;
-    for (uint32_t j = 0; j < N; ++j) {
-      int64_t value = gate_prediction(c1, c2, c3, j, w) + res[j];
-      bad |= value > kMaxCodedMagnitude || value < -kMaxCodedMagnitude;
-      out[j] = int32_t(value);
+    if (e.wa == kWeightOne && e.wb == kWeightOne) {
+      predict_parallelogram(c1, c2, c3, res, out, N, bad);
+    } else {
+      GateWeights w;
+      w.a = e.wa;
+      w.b = e.wb;
+      predict_weighted(c1, c2, c3, res, w, out, N, bad);
     }
   }
   if (bad) return err.set(DMC_ERR_CORRUPT, "feature value out of range");
