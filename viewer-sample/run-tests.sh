@@ -9,12 +9,17 @@
 #      bit for bit, the plugin in Node, errors;
 #   5. browser tests (tests/browser.test.mjs): headless chromium, the viewer
 #      page through GLTFLoader + DRACOLoader + the plugin; screenshots in
-#      test-output/screens/.
+#      test-output/screens/;
+#   6. GPU path tests (tests/gpu.test.mjs): the plugin's vertex-shader
+#      reconstruction against its CPU path in chromium (positions read back
+#      from a float render target, shadows, materials, clones, instances);
+#      the 1,000,000 x 100 scale file too with DMC_SCALE=FILE.dmc.glb.
 # Datasets under ../shared/data are used when present and skipped otherwise.
 #
 # Usage: viewer-sample/run-tests.sh [--node-only] [--quick]
 #   --node-only  skip the browser tests   --quick  bundled samples only
 # Env: DMC=/path/to/dmc  CHROMIUM=/usr/bin/chromium  DMC_DATA=/path/to/shared/data
+#      DMC_SCALE=/path/to/scale.dmc.glb (opt-in: the scale file through the GPU path)
 set -euo pipefail
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$HERE"
@@ -65,5 +70,7 @@ if [ "$NODE_ONLY" = 0 ]; then
   echo "== browser tests (chromium headless)"
   node --test --test-reporter=spec tests/browser.test.mjs
   echo "screenshots: $HERE/test-output/screens/"
+  echo "== GPU path tests (chromium headless)"
+  node --test --test-reporter=spec tests/gpu.test.mjs
 fi
 echo "== all viewer-sample tests passed"

@@ -10,7 +10,7 @@
 // the vertex's N integer features (N multiply-adds), before skinning.
 //
 // Data:
-//   features  RGBA32I 2D array texture, 2048 wide (the WebGL2 minimum, so no
+//   features  RGBA32I 2D array texture, up to 2048 wide (the WebGL2 minimum, so no
 //             renderer is needed at load time): vertex v's K texels at
 //             v * K .. v * K + K - 1; each texel holds 8 features as 16-bit
 //             halves when every feature fits (channel c: slot c low, slot
@@ -125,9 +125,12 @@ function shaderName(m) {
 // Packs every chunk's features into the texture layout (see the top).
 function featureTexture(V, K, chunks, packed) {
   const texels = Math.max(1, V * K);
+  // A small primitive takes one row of the next power of two, not 2048 texels.
+  const bits = Math.min(WIDTH_BITS, Math.ceil(Math.log2(texels)));
+  const width = 1 << bits;
   const layers = Math.ceil(texels / LAYER_TEXELS);
-  const rows = layers > 1 ? WIDTH : Math.ceil(texels / WIDTH);
-  const data = new Int32Array(WIDTH * rows * layers * 4);
+  const rows = layers > 1 ? WIDTH : Math.ceil(texels / width);
+  const data = new Int32Array(width * rows * layers * 4);
   const perTexel = packed ? 8 : 4;
   for (const c of chunks) {
     const N = c.basisSize;
@@ -140,14 +143,14 @@ function featureTexture(V, K, chunks, packed) {
         else data[i + (s & 3)] |= x << 16;
       }
   }
-  const texture = new DataArrayTexture(data, WIDTH, rows, layers);
+  const texture = new DataArrayTexture(data, width, rows, layers);
   texture.format = RGBAIntegerFormat;
   texture.type = IntType;
   texture.internalFormat = 'RGBA32I';
   texture.minFilter = texture.magFilter = NearestFilter;
   texture.generateMipmaps = false;
   texture.needsUpdate = true;
-  return { texture, data, bytes: data.byteLength };
+  return { texture, data, bytes: data.byteLength, bits };
 }
 
 function fitsHalves(chunks) {
@@ -170,9 +173,9 @@ export function prepareGeometry(geometry, { position, normal = [], targetCount, 
     basis: c.basis, average: c.average, s0: starts[i], features: c.features }));
   const pos = place(position, slots.position), nrm = place(normal, slots.normal);
   const K = slots.K;
-  const { texture, data, bytes } = featureTexture(V, K, [...pos, ...nrm], packed);
+  const { texture, data, bytes, bits } = featureTexture(V, K, [...pos, ...nrm], packed);
   for (const c of [...pos, ...nrm]) delete c.features;  // the texture data holds them
-  const g = { mode: 'gpu', V, K, T: targetCount, packed, perTexel, position: pos, normal: nrm, texture, data, bytes, reason: null, names: names || [] };
+  const g = { mode: 'gpu', V, K, T: targetCount, packed, perTexel, bits, position: pos, normal: nrm, texture, data, bytes, reason: null, names: names || [] };
   GEOMETRIES.set(geometry, g);
   geometry.addEventListener('dispose', () => texture.dispose());
   return { bytes, texelsPerVertex: K, packed };
@@ -267,7 +270,7 @@ function stateFor(object, g) {
   const n = Math.max(1, ...g.position.map((c) => c.basisSize), ...g.normal.map((c) => c.basisSize));
   const state = {
     g, instances, texture, data, width, rows, weights: null, active: new Uint8Array(g.position.length + g.normal.length),
-    textureRanges: new Int32Array(4 * MAX_RANGES), uniformRanges: new Int32Array(4 * MAX_RANGES), counts: new Int32Array(2),
+    textureRanges: new Int32Array(4 * MAX_RANGES), uniformRanges: new Int32Array(4 * MAX_RANGES), counts: new Int32Array([0, 0, g.bits, 0]),
     compact: new Float32Array(4 * HEADER), compactVectors: HEADER, layout: new Int32Array(4), scratch: new Float64Array(3 * n),
   };
   STATES.set(object, state);
@@ -415,7 +418,7 @@ uniform highp isampler2DArray dmcFeatures;
 uniform highp sampler2D dmcVectors;
 uniform ivec4 dmcLayout;        // feature texels per vertex, vector texture width, rows per instance, flags
 uniform ivec4 dmcRanges[ ${MAX_RANGES} ];  // feature texels [x, y), their first vector z
-uniform ivec2 dmcRangeCount;    // position ranges [0, x), normal ranges [x, x + y)
+uniform ivec4 dmcCounts;        // position ranges [0, x), normal ranges [x, x + y), feature texture width 1 << z
 uniform vec4 dmcVec[ ${Math.max(1, capacity)} ];
 vec4 dmcVector( int i ) {
 	if ( ( dmcLayout.w & ${FLAG_UNIFORMS} ) != 0 ) return dmcVec[ i ];
@@ -434,7 +437,8 @@ vec3 dmcMorph( int header, int r0, int r1 ) {
 		int o = range.z;
 		for ( int k = range.x; k < range.y; k ++ ) {
 			int i = base + k;
-			ivec4 t = texelFetch( dmcFeatures, ivec3( i & ${WIDTH - 1}, ( i >> ${WIDTH_BITS} ) & ${WIDTH - 1}, i >> ${2 * WIDTH_BITS} ), 0 );
+			int row = i >> dmcCounts.z;
+			ivec4 t = texelFetch( dmcFeatures, ivec3( i & ( ( 1 << dmcCounts.z ) - 1 ), row & ${WIDTH - 1}, row >> ${WIDTH_BITS} ), 0 );
 			if ( packed ) {
 				d += dmcGroup( vec4( ( t << 16 ) >> 16 ), o ) + dmcGroup( vec4( t >> 16 ), o + 3 );
 				o += 6;
@@ -454,8 +458,8 @@ function patchShader(shader, uniforms, capacity) {
   let vs = shader.vertexShader;
   if (!ANCHORS.every((a) => vs.includes(a))) return false;
   vs = vs.replace(ANCHORS[0], ANCHORS[0] + '\n' + pars(capacity));
-  vs = vs.replace(ANCHORS[1], ANCHORS[1] + '\n\ttransformed += dmcMorph( 0, 0, dmcRangeCount.x );');
-  vs = vs.replace('#include <morphnormal_vertex>', '#include <morphnormal_vertex>\n\tobjectNormal += dmcMorph( 1, dmcRangeCount.x, dmcRangeCount.x + dmcRangeCount.y );');
+  vs = vs.replace(ANCHORS[1], ANCHORS[1] + '\n\ttransformed += dmcMorph( 0, 0, dmcCounts.x );');
+  vs = vs.replace('#include <morphnormal_vertex>', '#include <morphnormal_vertex>\n\tobjectNormal += dmcMorph( 1, dmcCounts.x, dmcCounts.x + dmcCounts.y );');
   // Per-instance weights are the vector rows here; three.js's chunk would
   // need MORPHTARGETS_COUNT, which a geometry without morph attributes lacks.
   vs = vs.replace('#include <morphinstance_vertex>', '');
@@ -478,7 +482,7 @@ const EMPTY = {
     t.minFilter = t.magFilter = NearestFilter; t.generateMipmaps = false; t.needsUpdate = true;
     return t;
   })(),
-  ranges: new Int32Array(4 * MAX_RANGES), counts: new Int32Array(2), layout: new Int32Array([0, 1, 1, 0]),
+  ranges: new Int32Array(4 * MAX_RANGES), counts: new Int32Array(4), layout: new Int32Array([0, 1, 1, 0]),
   uniforms: new Float32Array(4),
 };
 
@@ -495,7 +499,7 @@ function derive(source, kind) {
   if (d) return d;
   const uniforms = {
     dmcFeatures: { value: EMPTY.features }, dmcVectors: { value: EMPTY.vectors }, dmcLayout: { value: EMPTY.layout },
-    dmcRanges: { value: EMPTY.ranges }, dmcRangeCount: { value: EMPTY.counts }, dmcVec: { value: EMPTY.uniforms },
+    dmcRanges: { value: EMPTY.ranges }, dmcCounts: { value: EMPTY.counts }, dmcVec: { value: EMPTY.uniforms },
   };
   const own = {
     id: nextMaterialId++, isDMCDerivative: true, get dmcState() { return own; }, dmcSource: source, dmcUniforms: uniforms, _listeners: undefined,
@@ -506,7 +510,7 @@ function derive(source, kind) {
       if (!patchShader(shader, uniforms, own.capacity)) own.unpatchable = 'its vertex shader (after onBeforeCompile) lacks three.js\'s morph target chunks';
     },
     customProgramCacheKey() {
-      return source.customProgramCacheKey() + '|' + NAME + '-gpu-2';
+      return source.customProgramCacheKey() + '|' + NAME + '-gpu-3';
     },
     onBeforeRender(renderer, scene, camera, geometry, object, group) {
       source.onBeforeRender.call(d, renderer, scene, camera, geometry, object, group);
@@ -571,14 +575,14 @@ function bind(d, object, geometry) {
     u.dmcVec.value = uniform ? s.compact.subarray(0, 4 * s.compactVectors) : EMPTY.uniforms;
     u.dmcLayout.value = s.layout;
     u.dmcRanges.value = uniform ? s.uniformRanges : s.textureRanges;
-    u.dmcRangeCount.value = s.counts;
+    u.dmcCounts.value = s.counts;
   } else {
     u.dmcFeatures.value = EMPTY.features;
     u.dmcVectors.value = EMPTY.vectors;
     u.dmcVec.value = EMPTY.uniforms;
     u.dmcLayout.value = EMPTY.layout;
     u.dmcRanges.value = EMPTY.ranges;
-    u.dmcRangeCount.value = EMPTY.counts;
+    u.dmcCounts.value = EMPTY.counts;
   }
   if (object !== own.lastObject || geometry !== own.lastGeometry) {
     own.id = nextMaterialId++;

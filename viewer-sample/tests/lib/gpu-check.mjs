@@ -134,45 +134,65 @@ export function morphMeshes(entry) {
   return out;
 }
 
-// Appended to a material's hooks: after three.js (and the GPU path) placed
-// the vertex, write its view-space position to the pixel of its index.
-function readbackMaterial(userHook) {
-  const m = new THREE.MeshBasicMaterial();
+// A material of class |type| whose hook (after |userHook|) writes, after
+// three.js (and the GPU path) placed the vertex, its view-space position
+// (|normal|: its view-space normal) to the pixel of its index.
+function readbackMaterial(type, userHook, normal) {
+  const m = type === 'ShaderMaterial'
+    ? new THREE.ShaderMaterial({ vertexShader: CHUNKED_VERTEX, fragmentShader: 'void main() { gl_FragColor = vec4( 1.0 ); }' })
+    : new THREE[type]();
   m.blending = THREE.NoBlending;
   m.depthTest = m.depthWrite = false;
-  m.uniforms = { readVertices: { value: 1 }, readRows: { value: 1 } };
+  const read = { readVertices: { value: 1 }, readRows: { value: 1 } };
   m.onBeforeCompile = (shader, r) => {
     if (userHook) userHook(shader, r);
-    shader.uniforms.readVertices = m.uniforms.readVertices;
-    shader.uniforms.readRows = m.uniforms.readRows;
+    Object.assign(shader.uniforms, read);
+    const value = normal ? 'transformedNormal' : 'mvPosition.xyz';
     shader.vertexShader = shader.vertexShader
       .replace('void main() {', 'uniform int readVertices;\nuniform int readRows;\nout vec3 vReadPosition;\nvoid main() {')
       .replace('#include <project_vertex>', `#include <project_vertex>
-	vReadPosition = mvPosition.xyz;
+	vReadPosition = ${value};
 	int readId = gl_InstanceID * readVertices + gl_VertexID;
 	gl_Position = vec4( ( float( readId % ${READ_WIDTH} ) + 0.5 ) / ${READ_WIDTH}.0 * 2.0 - 1.0,
 		( float( readId / ${READ_WIDTH} ) + 0.5 ) / float( readRows ) * 2.0 - 1.0, 0.0, 1.0 );
 	gl_PointSize = 1.0;`);
-    shader.fragmentShader = shader.fragmentShader
-      .replace('void main() {', 'in vec3 vReadPosition;\nvoid main() {')
-      .replace('#include <dithering_fragment>', '#include <dithering_fragment>\n\tgl_FragColor = vec4( vReadPosition, 1.0 );');
+    const fs = shader.fragmentShader, end = fs.lastIndexOf('}');
+    shader.fragmentShader = fs.slice(0, end).replace('void main() {', 'in vec3 vReadPosition;\nvoid main() {') +
+      '\tgl_FragColor = vec4( vReadPosition, 1.0 );\n}\n';
   };
-  m.customProgramCacheKey = () => 'dmc-readback|' + (userHook ? userHook.toString() : '');
+  m.customProgramCacheKey = () => 'dmc-readback|' + normal + '|' + (userHook ? userHook.toString() : '');
+  m.userData.read = read;
   return m;
 }
+
+// A ShaderMaterial with three.js's chunks, as a custom material that wants
+// morph targets includes them.
+const CHUNKED_VERTEX = `
+#include <common>
+#include <morphtarget_pars_vertex>
+#include <skinning_pars_vertex>
+void main() {
+#include <skinbase_vertex>
+#include <begin_vertex>
+#include <morphtarget_vertex>
+#include <skinning_vertex>
+#include <project_vertex>
+}`;
 
 /**
  * Every vertex of |mesh| (all instances) as the renderer places it now:
  * Float32Array of 4 per vertex (x, y, z, 1; w = 0 where no vertex was drawn).
+ * Options: type (the material class drawing it), userHook (its
+ * onBeforeCompile first), normal (read normals instead of positions).
  */
-export function readPositions(mesh, { userHook = null } = {}) {
+export function readPositions(mesh, { userHook = null, type = 'MeshBasicMaterial', normal = false } = {}) {
   const r = getRenderer();
   const V = mesh.geometry.attributes.position.count, instances = mesh.isInstancedMesh ? mesh.count : 1;
   const rows = Math.ceil((V * instances) / READ_WIDTH);
   const target = new THREE.WebGLRenderTarget(READ_WIDTH, rows, { type: THREE.FloatType, format: THREE.RGBAFormat, depthBuffer: false });
-  const material = readbackMaterial(userHook);
-  material.uniforms.readVertices.value = V;
-  material.uniforms.readRows.value = rows;
+  const material = readbackMaterial(normal ? 'MeshNormalMaterial' : type, userHook, normal);
+  material.userData.read.readVertices.value = V;
+  material.userData.read.readRows.value = rows;
   const camera = new THREE.PerspectiveCamera();
   camera.updateMatrixWorld();
   const saved = { material: mesh.material, isMesh: mesh.isMesh, isPoints: mesh.isPoints, frustumCulled: mesh.frustumCulled };
@@ -222,7 +242,7 @@ export function setWeights(entry, weightsFor) {
   });
 }
 
-/** Renders |entry| from a camera on its bounds |frames| times, the mixer moving by |dt|; ms per frame (sorted). */
+/** Renders |entry| from a camera on its bounds |frames| times, the mixer moving by |dt| (0: not run); ms per frame (sorted). */
 export function frameTimes(entry, { frames = 20, dt = 1 / 30, shadows = false } = {}) {
   const r = getRenderer();
   const camera = new THREE.PerspectiveCamera(40, 1, 0.01, 1000);
@@ -242,7 +262,7 @@ export function frameTimes(entry, { frames = 20, dt = 1 / 30, shadows = false } 
   const gl = r.getContext(), px = new Uint8Array(4);
   const times = [];
   for (let i = 0; i < frames; ++i) {
-    if (entry.mixer) entry.mixer.update(dt);
+    if (entry.mixer && dt) entry.mixer.update(dt);
     const t0 = performance.now();
     r.render(entry.scene, camera);
     gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px);  // waits for the frame
@@ -264,9 +284,14 @@ export { THREE };
 
 // The poses compared: for a clip, its first, middle and last weight keys,
 // the midpoints after them (interpolated weights) and a time between keys
-// (skinned clips move the joints too); without a clip, a few targets at
-// full weight, all at 0.5 and a random mix.
+// (skinned clips move the joints too); then, as code would set them (the
+// joints where the clip left them), a few targets at full weight, all at
+// 0.5 and a random mix.
 function posesOf(entry) {
+  return [...clipPoses(entry), ...weightPoses()];
+}
+
+function clipPoses(entry) {
   if (entry.clip) {
     const times = [...new Set(entry.clip.tracks.filter((t) => t.name.endsWith('.morphTargetInfluences')).flatMap((t) => [...t.times]))].sort((a, b) => a - b);
     if (!times.length) times.push(0, entry.clip.duration);
@@ -279,6 +304,10 @@ function posesOf(entry) {
     poses.push({ time: entry.clip.duration * 0.613, label: 'time ' + (entry.clip.duration * 0.613).toFixed(3) });
     return poses;
   }
+  return [];
+}
+
+function weightPoses() {
   // The same mix for both paths: a fresh generator per call.
   const mix = (T) => {
     let seed = 7;
@@ -305,34 +334,43 @@ function withRest(entry, fn) {
 }
 
 /**
- * Loads |url| through both paths and compares the positions they render in
- * every pose (posesOf): per mesh and pose, the largest coordinate
- * difference, the extent of the positions, and how far the CPU path's
- * vertices moved from the rest pose (so a path that ignored the weights
- * would show). Options: clip, userHook (an onBeforeCompile both paths use).
+ * Loads |url| through both paths and compares what they render in every
+ * pose (posesOf): per mesh, pose, material class and quantity (positions,
+ * and normals where the primitive has normal targets), the largest
+ * coordinate difference, the extent of the values, and how far the CPU
+ * path's moved from the rest pose (so that a path ignoring the weights would
+ * show). Options: clip; types (material classes drawing the readback,
+ * default MeshBasicMaterial); userHook (source of an onBeforeCompile both
+ * paths run first); few (two poses: between keys, or code-set, and a mix).
  */
-export async function comparePaths(url, { clip, userHook = null } = {}) {
+export async function comparePaths(url, { clip, types = ['MeshBasicMaterial'], userHook = null, few = false } = {}) {
   getRenderer();
   const cpu = await load(url, 'cpu', { clip }), gpu = await load(url, 'gpu', { clip });
   const hook = userHook ? new Function('return ' + userHook)() : null;
   const mc = morphMeshes(cpu), mg = morphMeshes(gpu);
   const rows = [];
-  const onGPU = [...mg.values()].filter((o) => gpuGeometry(o.geometry)).length;
-  for (const pose of posesOf(cpu)) {
+  let poses = posesOf(cpu);
+  if (few) poses = [poses.find((p) => /between/.test(p.label)) || poses[0], poses.find((p) => p.label === 'random mix')];
+  for (const pose of poses) {
     setPose(cpu, pose);
     setPose(gpu, pose);
     for (const [key, o] of mc) {
       const other = mg.get(key);
       if (!other) { rows.push({ key, pose: pose.label, error: 'no such mesh on the GPU path' }); continue; }
-      const a = readPositions(o, { userHook: hook }), b = readPositions(other, { userHook: hook });
-      const rest = withRest(cpu, () => readPositions(o, { userHook: hook }));
-      const d = difference(b, a), moved = difference(rest, a);
-      rows.push({ key, pose: pose.label, max: d.max, size: d.size, drawn: d.drawn, missing: d.missing, moved: moved.max,
-        gpu: !!gpuGeometry(other.geometry), skinned: !!o.isSkinnedMesh, instanced: !!o.isInstancedMesh,
-        vertices: o.geometry.attributes.position.count });
+      const rest = withRest(cpu, () => readPositions(o));
+      for (const type of types)
+        for (const normal of o.geometry.morphAttributes.normal ? [false, true] : [false]) {
+          const opts = { userHook: hook, type, normal };
+          const a = readPositions(o, opts), b = readPositions(other, opts);
+          const d = difference(b, a), moved = normal ? { max: 0 } : difference(hook || type !== 'MeshBasicMaterial' ? withRest(cpu, () => readPositions(o, opts)) : rest, a);
+          rows.push({ key, pose: pose.label, type, what: normal ? 'normal' : 'position', max: d.max, size: d.size, drawn: d.drawn,
+            missing: d.missing, moved: moved.max, gpu: !!gpuGeometry(other.geometry), skinned: !!o.isSkinnedMesh,
+            instanced: !!o.isInstancedMesh, expected: o.geometry.attributes.position.count * (o.isInstancedMesh ? o.count : 1) });
+        }
     }
   }
-  const out = { rows, meshes: mc.size, onGPU, fallbacks: gpu.plugin ? gpu.plugin.fallbacks : [] };
+  const out = { rows, meshes: mc.size, onGPU: [...mg.values()].filter((o) => gpuGeometry(o.geometry)).length,
+    fallbacks: gpu.plugin ? gpu.plugin.fallbacks : [] };
   dispose(cpu);
   dispose(gpu);
   return out;
@@ -356,5 +394,104 @@ export async function measure(url, reconstruct, { frames = 30, clip } = {}) {
     bytes, gpuPrimitives: objects.filter((o) => gpuGeometry(o.geometry)).length, meshes: objects.length,
     fallbacks: entry.plugin ? entry.plugin.fallbacks : [] };
   dispose(entry);
+  return out;
+}
+
+// A pose where the weights displace the most (the CPU path's readback against the rest pose).
+function busiestPose(entry) {
+  let best = null, bestMoved = -1;
+  for (const pose of posesOf(entry)) {
+    setPose(entry, pose);
+    let moved = 0;
+    for (const o of morphMeshes(entry).values()) moved = Math.max(moved, difference(withRest(entry, () => readPositions(o)), readPositions(o)).max);
+    if (moved > bestMoved) { bestMoved = moved; best = pose; }
+  }
+  return best;
+}
+
+// The shadow the meshes cast on a plane behind them, alone (they do not
+// draw colour or depth themselves): RGBA8 pixels of a 256 x 256 view.
+function shadowImage(entry, light, size = 256) {
+  const r = getRenderer();
+  entry.scene.updateMatrixWorld(true);
+  const box = new THREE.Box3().setFromObject(entry.gltf.scene), sphere = box.getBoundingSphere(new THREE.Sphere());
+  const R = sphere.radius || 1, dir = new THREE.Vector3(0.3, 1, 0.45).normalize();
+  const scene = new THREE.Scene();
+  scene.add(entry.gltf.scene);
+  scene.add(new THREE.AmbientLight(0xffffff, 0.5));
+  const lamp = light === 'point' ? new THREE.PointLight(0xffffff, 40 * R * R, 0, 2) : new THREE.DirectionalLight(0xffffff, 2);
+  lamp.position.copy(sphere.center).addScaledVector(dir, light === 'point' ? 2.2 * R : 4 * R);
+  lamp.castShadow = true;
+  lamp.shadow.mapSize.set(1024, 1024);
+  if (light === 'point') { lamp.shadow.camera.near = 0.05 * R; lamp.shadow.camera.far = 10 * R; } else {
+    Object.assign(lamp.shadow.camera, { left: -1.5 * R, right: 1.5 * R, top: 1.5 * R, bottom: -1.5 * R, near: 0.1 * R, far: 10 * R });
+    lamp.target.position.copy(sphere.center);
+    scene.add(lamp.target);
+  }
+  scene.add(lamp);
+  const plane = new THREE.Mesh(new THREE.PlaneGeometry(8 * R, 8 * R), new THREE.MeshStandardMaterial({ color: 0xffffff }));
+  plane.position.copy(sphere.center).addScaledVector(dir, -1.3 * R);
+  plane.lookAt(plane.position.clone().add(dir));
+  plane.receiveShadow = true;
+  scene.add(plane);
+  const hidden = [];
+  entry.gltf.scene.traverse((o) => {
+    if (!o.isMesh) return;
+    o.castShadow = true;
+    for (const m of Array.isArray(o.material) ? o.material : [o.material]) { hidden.push([m, m.colorWrite, m.depthWrite]); m.colorWrite = false; m.depthWrite = false; }
+  });
+  const camera = new THREE.PerspectiveCamera(45, 1, 0.01 * R, 100 * R);
+  camera.position.copy(sphere.center).addScaledVector(dir, 3.5 * R);
+  camera.lookAt(sphere.center);
+  camera.updateMatrixWorld();
+  const target = new THREE.WebGLRenderTarget(size, size);
+  const px = new Uint8Array(size * size * 4);
+  r.shadowMap.enabled = true;
+  r.shadowMap.needsUpdate = true;
+  try {
+    r.setRenderTarget(target);
+    r.render(scene, camera);
+    r.readRenderTargetPixels(target, 0, 0, size, size, px);
+  } finally {
+    r.setRenderTarget(null);
+    r.shadowMap.enabled = false;
+    target.dispose();
+    plane.geometry.dispose();
+    plane.material.dispose();
+    for (const [m, c, d] of hidden) { m.colorWrite = c; m.depthWrite = d; }
+    entry.scene.add(entry.gltf.scene);
+  }
+  return px;
+}
+
+function pixelsDiffering(a, b) {
+  let n = 0;
+  for (let i = 0; i < a.length; i += 4)
+    if (Math.abs(a[i] - b[i]) > 8 || Math.abs(a[i + 1] - b[i + 1]) > 8 || Math.abs(a[i + 2] - b[i + 2]) > 8) ++n;
+  return n;
+}
+
+/**
+ * The shadows both paths cast in the busiest pose, under a directional
+ * light (depth pass) and a point light (distance pass): pixels where the
+ * GPU path's shadow image differs from the CPU path's, and, for scale,
+ * where the CPU path's differs from its own rest pose.
+ */
+export async function compareShadows(url, { clip } = {}) {
+  getRenderer();
+  const cpu = await load(url, 'cpu', { clip }), gpu = await load(url, 'gpu', { clip });
+  const pose = busiestPose(cpu);
+  setPose(cpu, pose);
+  setPose(gpu, pose);
+  const out = { pose: pose.label };
+  for (const light of ['directional', 'point']) {
+    const a = shadowImage(cpu, light), b = shadowImage(gpu, light);
+    const rest = withRest(cpu, () => shadowImage(cpu, light));
+    let lit = 0;
+    for (let i = 0; i < a.length; i += 4) if (a[i] < 128) ++lit;
+    out[light] = { differing: pixelsDiffering(a, b), poseVsRest: pixelsDiffering(a, rest), shadowed: lit, pixels: a.length / 4 };
+  }
+  dispose(cpu);
+  dispose(gpu);
   return out;
 }
