@@ -99,27 +99,28 @@ bool decode_meshopt(std::vector<MeshoptView>& views) {
   return true;
 }
 
-}  // namespace
-
-int run_bench(const BenchArgs& a) {
+// The median decode time of every dmc stream of |path| together, with the
+// stage split; false and |error| when the file cannot be timed.
+bool bench_file(const std::string& path, int runs, Json* out, std::string* error) {
   gltf::Document doc;
-  Status st = gltf::load_document(a.file, &doc);
-  if (!st.ok) return std::fprintf(stderr, "dmc: error: %s\n", st.message.c_str()), 1;
+  Status st = gltf::load_document(path, &doc);
+  if (!st.ok) return *error = st.message, false;
   std::vector<gltf::StreamRef> refs;
   st = gltf::find_streams(doc, &refs);
-  if (!st.ok || refs.empty())
-    return std::fprintf(stderr, "dmc: error: %s: %s\n", a.file.c_str(), st.ok ? "no dmc streams" : st.message.c_str()), 1;
+  if (!st.ok || refs.empty()) return *error = path + ": " + (st.ok ? "no dmc streams" : st.message), false;
   std::vector<StreamJob> jobs;
   uint64_t output_bytes = 0;
+  std::set<std::string> versions;
   for (const auto& r : refs) {
     const gltf::Json& prim = doc.json["meshes"][size_t(r.mesh)]["primitives"][size_t(r.primitive)];
     gltf::BaseMesh base;
     st = gltf::read_base_mesh(doc, prim, &base);
-    if (!st.ok) return std::fprintf(stderr, "dmc: error: %s\n", st.message.c_str()), 1;
+    if (!st.ok) return *error = st.message, false;
     dmc_info info;
     const char* detail = nullptr;
     if (dmc_read_info(r.data, r.size, nullptr, &info, &detail) != DMC_OK)
-      return std::fprintf(stderr, "dmc: error: %s\n", detail ? detail : "bad stream"), 1;
+      return *error = detail ? detail : "bad stream", false;
+    versions.insert(std::to_string(info.bitstream_major) + "." + std::to_string(info.bitstream_minor));
     StreamJob j{r.data, r.size, base.triangles, base.positions(), std::vector<float>(info.output_floats)};
     output_bytes += info.output_bytes;
     jobs.push_back(std::move(j));
@@ -146,9 +147,9 @@ int run_bench(const BenchArgs& a) {
     }
     return true;
   };
-  if (!decode_all(nullptr)) return std::fprintf(stderr, "dmc: error: a stream does not decode\n"), 1;
+  if (!decode_all(nullptr)) return *error = path + ": a stream does not decode", false;
   std::vector<double> total, stage[6];
-  for (int r = 0; r < a.runs; ++r) {
+  for (int r = 0; r < runs; ++r) {
     dmc_decode_timing t = {};
     auto t0 = Clock::now();
     decode_all(&t);
@@ -157,46 +158,79 @@ int run_bench(const BenchArgs& a) {
     for (int i = 0; i < 6; ++i) stage[i].push_back(double(ns[i]) / 1e6);
   }
   double ms = median(total);
-  Json j = {{"file", a.file}, {"runs", a.runs}, {"streams", jobs.size()}, {"decode_ms", ms},
-            {"output_bytes", output_bytes}, {"mb_per_s", double(output_bytes) / 1e6 / (ms / 1e3)}};
+  std::string version;
+  for (const std::string& v : versions) version += (version.empty() ? "" : ",") + v;
+  Json j = {{"file", path},         {"bitstream", version},          {"runs", runs},
+            {"streams", jobs.size()}, {"decode_ms", ms},               {"output_bytes", output_bytes},
+            {"mb_per_s", double(output_bytes) / 1e6 / (ms / 1e3)}};
   static const char* names[6] = {"header", "basis", "traversal", "entropy", "prediction", "reconstruction"};
   for (int i = 0; i < 6; ++i) j["stages_ms"][names[i]] = median(stage[i]);
+  *out = std::move(j);
+  return true;
+}
 
+bool bench_meshopt(const std::string& path, int runs, Json* out, std::string* error) {
+  std::vector<uint8_t> file;
+  std::vector<MeshoptView> views;
+  uint64_t float_bytes = 0;
+  if (!meshopt_target_views(path, &file, &views, &float_bytes, error)) return *error = path + ": " + *error, false;
+  if (!decode_meshopt(views)) return *error = "meshopt decoding failed", false;
+  std::vector<double> mt;
+  for (int r = 0; r < runs; ++r) {
+    auto t0 = Clock::now();
+    decode_meshopt(views);
+    mt.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+  double mms = median(mt);
+  uint64_t raw = 0;
+  for (const auto& v : views) raw += v.out.size();
+  *out = {{"file", path}, {"decode_ms", mms}, {"decoded_bytes", raw}, {"float32_bytes", float_bytes},
+          {"mb_per_s_float32", double(float_bytes) / 1e6 / (mms / 1e3)}};
+  return true;
+}
+
+void print_text(const Json& j) {
+  std::printf("%s: %zu stream(s), bitstream %s, %llu bytes of float32 targets: decode %.3f ms (median of %d), %.0f MB/s\n",
+              j["file"].get<std::string>().c_str(), j["streams"].get<size_t>(), j["bitstream"].get<std::string>().c_str(),
+              (unsigned long long)j["output_bytes"].get<uint64_t>(), j["decode_ms"].get<double>(), j["runs"].get<int>(),
+              j["mb_per_s"].get<double>());
+  std::printf("  stages (ms): basis %.3f, traversal %.3f, entropy %.3f, prediction %.3f, reconstruction %.3f\n",
+              j["stages_ms"]["basis"].get<double>(), j["stages_ms"]["traversal"].get<double>(),
+              j["stages_ms"]["entropy"].get<double>(), j["stages_ms"]["prediction"].get<double>(),
+              j["stages_ms"]["reconstruction"].get<double>());
+  if (j.contains("dmc_time_over_meshopt"))
+    std::printf("  dmc takes %.2fx meshopt's time\n", j["dmc_time_over_meshopt"].get<double>());
+}
+
+}  // namespace
+
+// Several files are timed in one process, one after the other (the same
+// build timing, say, a 1.0 and a 2.0 file of one animation), and meshopt
+// after them.
+int run_bench(const BenchArgs& a) {
+  Json files = Json::array();
+  std::string error;
+  for (const std::string& f : a.files) {
+    Json j;
+    if (!bench_file(f, a.runs, &j, &error)) return std::fprintf(stderr, "dmc: error: %s\n", error.c_str()), 1;
+    files.push_back(std::move(j));
+  }
+  Json meshopt;
   if (!a.meshopt.empty()) {
-    std::vector<uint8_t> file;
-    std::vector<MeshoptView> views;
-    uint64_t float_bytes = 0;
-    std::string error;
-    if (!meshopt_target_views(a.meshopt, &file, &views, &float_bytes, &error))
-      return std::fprintf(stderr, "dmc: error: %s: %s\n", a.meshopt.c_str(), error.c_str()), 1;
-    if (!decode_meshopt(views)) return std::fprintf(stderr, "dmc: error: meshopt decoding failed\n"), 1;
-    std::vector<double> mt;
-    for (int r = 0; r < a.runs; ++r) {
-      auto t0 = Clock::now();
-      decode_meshopt(views);
-      mt.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-    }
-    double mms = median(mt);
-    uint64_t raw = 0;
-    for (const auto& v : views) raw += v.out.size();
-    j["meshopt"] = {{"file", a.meshopt}, {"decode_ms", mms}, {"decoded_bytes", raw}, {"float32_bytes", float_bytes},
-                    {"mb_per_s_float32", double(float_bytes) / 1e6 / (mms / 1e3)}};
-    j["dmc_time_over_meshopt"] = ms / mms;
+    if (!bench_meshopt(a.meshopt, a.runs, &meshopt, &error))
+      return std::fprintf(stderr, "dmc: error: %s\n", error.c_str()), 1;
+    for (Json& j : files) j["dmc_time_over_meshopt"] = j["decode_ms"].get<double>() / meshopt["decode_ms"].get<double>();
   }
   if (a.json) {
-    std::printf("%s\n", j.dump().c_str());
-  } else {
-    std::printf("%s: %zu stream(s), %llu bytes of float32 targets: decode %.3f ms (median of %d), %.0f MB/s\n",
-                a.file.c_str(), jobs.size(), (unsigned long long)output_bytes, ms, a.runs, j["mb_per_s"].get<double>());
-    std::printf("  stages (ms): basis %.3f, traversal %.3f, entropy %.3f, prediction %.3f, reconstruction %.3f\n",
-                j["stages_ms"]["basis"].get<double>(), j["stages_ms"]["traversal"].get<double>(),
-                j["stages_ms"]["entropy"].get<double>(), j["stages_ms"]["prediction"].get<double>(),
-                j["stages_ms"]["reconstruction"].get<double>());
-    if (j.contains("meshopt"))
-      std::printf("  meshopt on %s: %.3f ms, %.0f MB/s of float32-equivalent targets; dmc takes %.2fx its time\n",
-                  a.meshopt.c_str(), j["meshopt"]["decode_ms"].get<double>(),
-                  j["meshopt"]["mb_per_s_float32"].get<double>(), j["dmc_time_over_meshopt"].get<double>());
+    Json out = files.size() == 1 ? files[0] : Json{{"files", files}};
+    if (!meshopt.is_null()) out["meshopt"] = meshopt;
+    std::printf("%s\n", out.dump().c_str());
+    return 0;
   }
+  for (const Json& j : files) print_text(j);
+  if (!meshopt.is_null())
+    std::printf("meshopt on %s: %.3f ms, %.0f MB/s of float32-equivalent targets\n", a.meshopt.c_str(),
+                meshopt["decode_ms"].get<double>(), meshopt["mb_per_s_float32"].get<double>());
   return 0;
 }
 

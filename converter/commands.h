@@ -43,7 +43,8 @@ struct CompareArgs {
 int run_compare(const CompareArgs& a);
 
 struct BenchArgs {
-  std::string file, meshopt;
+  std::vector<std::string> files;
+  std::string meshopt;
   int runs = 20;
   bool json = false;
 };

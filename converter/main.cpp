@@ -107,7 +107,9 @@ int main(int argc, char** argv) {
 
   dmc::cli::BenchArgs bench;
   CLI::App* b = app.add_subcommand("bench", "time the decoder on the dmc streams of a file");
-  b->add_option("file", bench.file, "a .glb with dmc streams")->required()->check(CLI::ExistingFile);
+  b->add_option("files", bench.files, "one or more .glb files with dmc streams, timed one after the other")
+      ->required()
+      ->check(CLI::ExistingFile);
   b->add_option("--runs", bench.runs, "timed runs after a warm-up (default 20)")->check(CLI::Range(1, 100000));
   b->add_option("--meshopt", bench.meshopt,
                 "also time meshopt decoding the target bufferViews of this gltfpack file, in the same process")
