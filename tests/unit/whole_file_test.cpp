@@ -452,3 +452,28 @@ TEST(WholeFile, GltfpackOutputShrinksAndStaysCompressed) {
 
 }  // namespace
 }  // namespace dmc
+
+namespace dmc {
+namespace {
+
+// One dmc bench run times a released 1.0 file and a file of today's
+// encoder (2.0) side by side, and says which bitstream each is.
+TEST(Cli, BenchTimesSeveralFilesAndNamesTheirBitstream) {
+  test::TempDir tmp;
+  const std::string v1 = std::string(DMC_SAMPLES_DIR) + "/../tests/golden/v1.0/wave-sheet-default.glb";
+  const std::string v2 = tmp.file("v2.glb");
+  ASSERT_EQ(test::run("encode " + std::string(DMC_SAMPLES_DIR) + "/wave-sheet.glb -o " + v2 + " -q"), 0);
+  std::string out;
+  ASSERT_EQ(test::run("bench " + v1 + " " + v2 + " --runs 3 --json", &out), 0);
+  const gltf::Json j = gltf::Json::parse(out, nullptr, false);
+  ASSERT_TRUE(j.is_object()) << out;
+  ASSERT_EQ(j["files"].size(), 2u);
+  EXPECT_EQ(j["files"][0]["bitstream"], "1.0");
+  EXPECT_EQ(j["files"][1]["bitstream"], "2.0");
+  EXPECT_EQ(j["files"][0]["output_bytes"], j["files"][1]["output_bytes"]);
+  EXPECT_GT(j["files"][1]["decode_ms"].get<double>(), 0.0);
+  EXPECT_NE(test::run("bench " + v1 + " " + tmp.file("missing.glb")), 0);
+}
+
+}  // namespace
+}  // namespace dmc
