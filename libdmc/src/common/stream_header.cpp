@@ -85,10 +85,6 @@ ParseResult parse_header(const uint8_t* data, size_t size, const dmc_limits& lim
   if (M > lim.max_triangles || M > kMaxTrianglesEver) return fail(DMC_ERR_LIMIT, "triangle count above limit");
   if (T > lim.max_targets) return fail(DMC_ERR_LIMIT, "target count above limit");
   if (N > lim.max_basis_size) return fail(DMC_ERR_LIMIT, "basis size above limit");
-  if (T == 0) return fail(DMC_ERR_CORRUPT, "stream has no targets");
-  if (N > 3 * T) return fail(DMC_ERR_CORRUPT, "basis size exceeds 3 x targets");
-  if (V == 0 && N > 0) return fail(DMC_ERR_CORRUPT, "basis without vertices");
-  if (h->major >= 2 && N > kMaxBasisV2) return fail(DMC_ERR_CORRUPT, "basis size above 65535");
   const uint64_t output = saturating_mul(V * T, 12);  // V, T < 2^32
   if (output == UINT64_MAX || output > lim.max_output_bytes)
     return fail(DMC_ERR_LIMIT, "output size above limit");
@@ -96,6 +92,12 @@ ParseResult parse_header(const uint8_t* data, size_t size, const dmc_limits& lim
   const uint64_t allowed = saturating_mul(lim.max_work_per_byte, uint64_t(size));
   if (work == UINT64_MAX || work > allowed)
     return fail(DMC_ERR_LIMIT, "reconstruction work too large for the stream size");
+  // The counts after every cap (spec section 3: a stream above a cap is
+  // DMC_ERR_LIMIT whatever else is wrong with it).
+  if (T == 0) return fail(DMC_ERR_CORRUPT, "stream has no targets");
+  if (N > 3 * T) return fail(DMC_ERR_CORRUPT, "basis size exceeds 3 x targets");
+  if (V == 0 && N > 0) return fail(DMC_ERR_CORRUPT, "basis without vertices");
+  if (h->major >= 2 && N > kMaxBasisV2) return fail(DMC_ERR_CORRUPT, "basis size above 65535");
 
   uint64_t total = 0;
   for (uint32_t s : h->section_size) total += s;
