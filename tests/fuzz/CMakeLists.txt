@@ -54,6 +54,11 @@ add_executable(dmc_make_malformed EXCLUDE_FROM_ALL ${CMAKE_CURRENT_SOURCE_DIR}/.
 target_include_directories(dmc_make_malformed PRIVATE ${CMAKE_SOURCE_DIR}/libdmc/src
                            ${CMAKE_CURRENT_SOURCE_DIR}/../robustness)
 target_link_libraries(dmc_make_malformed PRIVATE dmc_gltf)
+# Writes tests/malformed/v2.0/ (the 2.0 corpus; frozen the same way).
+add_executable(dmc_make_malformed2 EXCLUDE_FROM_ALL ${CMAKE_CURRENT_SOURCE_DIR}/../robustness/make_malformed2.cpp)
+target_include_directories(dmc_make_malformed2 PRIVATE ${CMAKE_SOURCE_DIR}/libdmc/src
+                           ${CMAKE_CURRENT_SOURCE_DIR}/../robustness)
+target_link_libraries(dmc_make_malformed2 PRIVATE dmc_gltf)
 
 if(NOT DMC_FUZZ)
   return()
