@@ -2,8 +2,10 @@
 //   fuzz_make_seeds OUTDIR   ->  OUTDIR/decode/*.dmc, OUTDIR/roundtrip/*.bin
 // Decode seeds are real streams encoded against fuzz_common.h's meshes with
 // the connectivity_hash field set to the mesh seed, so the harness decodes
-// them successfully; roundtrip seeds are byte strings covering each mesh
-// shape, motion and option mode.
+// them successfully, and named by the bitstream major the encoder writes
+// (seed-v2-*.dmc since 2.0; the saved corpus keeps the 1.0 streams);
+// roundtrip seeds are byte strings covering each mesh shape, motion and
+// option mode.
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -76,7 +78,7 @@ int main(int argc, char** argv) {
     put_le32(&s[12], c.seed);
     seal_stream(s);
     char name[64];
-    std::snprintf(name, sizeof name, "/decode/seed-%08x.dmc", c.seed);
+    std::snprintf(name, sizeof name, "/decode/seed-v%u-%08x.dmc", unsigned(s[4]), c.seed);
     write(out + name, s);
     ++written;
   }
