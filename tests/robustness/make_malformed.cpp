@@ -8,6 +8,10 @@
 //
 // Streams are built with the library's own header writer and range coder,
 // so every byte except the broken one is what a correct encoder writes.
+//
+// Since bitstream 2.0 encode_morph writes 2.0 streams, so this program no
+// longer reproduces the frozen 1.0 corpus: do not run it on tests/malformed/.
+// The 2.0 corpus (tests/malformed/v2.0/) is make_malformed2.cpp's.
 #include <cmath>
 #include <cstdio>
 #include <cstring>
