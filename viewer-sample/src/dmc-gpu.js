@@ -10,13 +10,12 @@
 // the vertex's N integer features (N multiply-adds), before skinning.
 //
 // Data:
-//   features  RGBA32I 2D array texture, up to 2048 wide (the WebGL2 minimum, so no
-//             renderer is needed at load time): vertex v's K texels at
-//             v * K .. v * K + K - 1; each texel holds 8 features as 16-bit
-//             halves when every feature fits (channel c: slot c low, slot
-//             4 + c high), else 4 as 32-bit integers. Chunks (streams) follow
-//             each other slot by slot, position chunks first; the normal
-//             chunks start on a texel of their own.
+//   features  signed integer 2D array texture (RGBA8I, RGBA16I or RGBA32I,
+//             the narrowest that holds them), up to 2048 wide (the WebGL2
+//             minimum, so no renderer is needed at load time): vertex v's K
+//             texels at v * K .. v * K + K - 1, 4 features each. Chunks
+//             (streams) follow each other slot by slot, position chunks
+//             first; the normal chunks start on a texel of their own.
 //   vectors   per object: A of the positions, A of the normals, then for
 //             every group of 4 slots the x, y and z components of their B.
 //             In a uniform array when the chunks the weights touch fit
@@ -40,7 +39,7 @@
 // and onBeforeShadow (material hooks do not run in shadow passes).
 import {
   DataArrayTexture, DataTexture, Float32BufferAttribute, FloatType, IntType, ByteType, MeshDepthMaterial,
-  MeshDistanceMaterial, NearestFilter, RGBAFormat, RGBAIntegerFormat, ShaderLib,
+  MeshDistanceMaterial, NearestFilter, RGBAFormat, RGBAIntegerFormat, ShaderLib, ShortType,
 } from 'three';
 
 const NAME = 'DMC_mesh_morph_compression';
@@ -50,7 +49,9 @@ const LAYER_TEXELS = WIDTH * WIDTH;      // rows are 2048 at most (WebGL2 minimu
 const MAX_LAYERS = 256;                  // MAX_ARRAY_TEXTURE_LAYERS minimum
 const MAX_RANGES = 16;                   // texel ranges per draw, positions and normals
 const HEADER = 2;                        // A of positions, A of normals
-const FLAG_INSTANCED = 1, FLAG_UNIFORMS = 2, FLAG_PACKED = 4;  // dmcLayout.w
+// Program variants (SwiftShader, like many drivers, runs both sides of a
+// branch, so these are compiled in rather than tested per vertex).
+const VARIANT_UNIFORMS = 1, VARIANT_INSTANCED = 2, VARIANT_NORMALS = 4, VARIANTS = 8;
 
 const GEOMETRIES = new WeakMap();        // BufferGeometry -> GPU data (see prepareGeometry)
 const STATES = new WeakMap();            // Object3D -> per-object vectors
@@ -70,20 +71,20 @@ function warnOnce(key, message) {
 
 // Slot layout of a primitive's chunks: position chunks from slot 0, normal
 // chunks from the next texel; returns the first slot of each and K.
-function slotLayout(positionSizes, normalSizes, perTexel) {
+function slotLayout(positionSizes, normalSizes) {
   let slot = 0;
   const position = positionSizes.map((n) => { const s0 = slot; slot += n; return s0; });
-  if (normalSizes.length) slot = Math.ceil(slot / perTexel) * perTexel;
+  if (normalSizes.length) slot = Math.ceil(slot / 4) * 4;
   const normal = normalSizes.map((n) => { const s0 = slot; slot += n; return s0; });
-  return { position, normal, K: Math.ceil(slot / perTexel) };
+  return { position, normal, K: Math.ceil(slot / 4) };
 }
 
 /** Why a primitive of V vertices with these chunk basis sizes cannot use the GPU path, or null. */
 export function gpuLimitReason(V, positionSizes, normalSizes = []) {
-  const { K } = slotLayout(positionSizes, normalSizes, 8);
+  const { K } = slotLayout(positionSizes, normalSizes);
   if (V * K > MAX_LAYERS * LAYER_TEXELS)
     return `${V} vertices x ${K} feature texels exceed a 2048 x 2048 x ${MAX_LAYERS} texture`;
-  if (HEADER + 6 * K > LAYER_TEXELS) return `${K} feature texels per vertex exceed the vector texture`;
+  if (HEADER + 3 * K > LAYER_TEXELS) return `${K} feature texels per vertex exceed the vector texture`;
   return null;
 }
 
@@ -122,40 +123,42 @@ function shaderName(m) {
 
 // ---- geometry data -------------------------------------------------------------
 
+// The narrowest signed integer texel that holds every feature: one fetch
+// gives 4 features whatever the width (16-bit halves packed two to a 32-bit
+// channel cost SwiftShader more in unpacking than the fetches they save).
+function featureType(chunks) {
+  let max = 0;
+  for (const c of chunks) for (let i = 0; i < c.features.length; ++i) max = Math.max(max, Math.abs(c.features[i]));
+  if (max <= 127) return [Int8Array, ByteType, 'RGBA8I'];
+  if (max <= 32767) return [Int16Array, ShortType, 'RGBA16I'];
+  return [Int32Array, IntType, 'RGBA32I'];
+}
+
 // Packs every chunk's features into the texture layout (see the top).
-function featureTexture(V, K, chunks, packed) {
+function featureTexture(V, K, chunks) {
+  const [Type, type, internal] = featureType(chunks);
   const texels = Math.max(1, V * K);
   // A small primitive takes one row of the next power of two, not 2048 texels.
   const bits = Math.min(WIDTH_BITS, Math.ceil(Math.log2(texels)));
   const width = 1 << bits;
   const layers = Math.ceil(texels / LAYER_TEXELS);
   const rows = layers > 1 ? WIDTH : Math.ceil(texels / width);
-  const data = new Int32Array(width * rows * layers * 4);
-  const perTexel = packed ? 8 : 4;
+  const data = new Type(width * rows * layers * 4);
   for (const c of chunks) {
     const N = c.basisSize;
-    for (let v = 0; v < V; ++v)
-      for (let j = 0; j < N; ++j) {
-        const s = c.s0 + j, k = (s / perTexel) | 0, i = 4 * (v * K + k);
-        const x = c.features[v * N + j];
-        if (!packed) data[i + (s & 3)] = x;
-        else if ((s & 7) < 4) data[i + (s & 3)] |= x & 0xffff;
-        else data[i + (s & 3)] |= x << 16;
-      }
+    for (let v = 0; v < V; ++v) {
+      const o = 4 * v * K + c.s0;
+      for (let j = 0; j < N; ++j) data[o + j] = c.features[v * N + j];
+    }
   }
   const texture = new DataArrayTexture(data, width, rows, layers);
   texture.format = RGBAIntegerFormat;
-  texture.type = IntType;
-  texture.internalFormat = 'RGBA32I';
+  texture.type = type;
+  texture.internalFormat = internal;
   texture.minFilter = texture.magFilter = NearestFilter;
   texture.generateMipmaps = false;
   texture.needsUpdate = true;
   return { texture, data, bytes: data.byteLength, bits };
-}
-
-function fitsHalves(chunks) {
-  for (const c of chunks) for (let i = 0; i < c.features.length; ++i) if (c.features[i] < -32768 || c.features[i] > 32767) return false;
-  return true;
 }
 
 /**
@@ -163,22 +166,21 @@ function fitsHalves(chunks) {
  * chunks { first, targetCount, basisSize, features, basis, average } in
  * target order (normal may be empty); |names| the targets' names. The features
  * are kept only in the texture's data (they are integers); the chunks keep
- * basis and average for the per-frame vectors. Returns { bytes, texelsPerVertex, packed }.
+ * basis and average for the per-frame vectors. Returns { bytes, texelsPerVertex, format }.
  */
 export function prepareGeometry(geometry, { position, normal = [], targetCount, names }) {
   const V = geometry.attributes.position.count;
-  const packed = fitsHalves([...position, ...normal]), perTexel = packed ? 8 : 4;
-  const slots = slotLayout(position.map((c) => c.basisSize), normal.map((c) => c.basisSize), perTexel);
+  const slots = slotLayout(position.map((c) => c.basisSize), normal.map((c) => c.basisSize));
   const place = (list, starts) => list.map((c, i) => ({ first: c.first, targetCount: c.targetCount, basisSize: c.basisSize,
     basis: c.basis, average: c.average, s0: starts[i], features: c.features }));
   const pos = place(position, slots.position), nrm = place(normal, slots.normal);
   const K = slots.K;
-  const { texture, data, bytes, bits } = featureTexture(V, K, [...pos, ...nrm], packed);
+  const { texture, data, bytes, bits } = featureTexture(V, K, [...pos, ...nrm]);
   for (const c of [...pos, ...nrm]) delete c.features;  // the texture data holds them
-  const g = { mode: 'gpu', V, K, T: targetCount, packed, perTexel, bits, position: pos, normal: nrm, texture, data, bytes, reason: null, names: names || [] };
+  const g = { mode: 'gpu', V, K, T: targetCount, bits, position: pos, normal: nrm, texture, data, bytes, reason: null, names: names || [] };
   GEOMETRIES.set(geometry, g);
   geometry.addEventListener('dispose', () => texture.dispose());
-  return { bytes, texelsPerVertex: K, packed };
+  return { bytes, texelsPerVertex: K, format: texture.internalFormat };
 }
 
 /** Gives |copy| (a shallow copy of |geometry|, same vertices) the GPU data of |geometry|. */
@@ -198,9 +200,7 @@ export function gpuGeometry(geometry) {
 
 // Feature j of chunk c at vertex v, from the texture's data.
 function feature(g, c, v, j) {
-  const s = c.s0 + j, x = g.data[4 * (v * g.K + ((s / g.perTexel) | 0)) + (s & 3)];
-  if (!g.packed) return x;
-  return (s & 7) < 4 ? (x << 16) >> 16 : x >> 16;
+  return g.data[4 * v * g.K + c.s0 + j];
 }
 
 // Index of the vector texel of axis a of the group of slot s.
@@ -261,7 +261,7 @@ function stateFor(object, g) {
   const instances = instanceRows(object, g);
   if (s && s.g === g && s.instances === instances) return s;
   if (s) s.texture.dispose();
-  const perInstance = HEADER + 3 * (g.K * g.perTexel / 4);
+  const perInstance = HEADER + 3 * g.K;
   const width = Math.min(WIDTH, perInstance), rows = Math.ceil(perInstance / width);
   const data = new Float32Array(width * rows * instances * 4);
   const texture = new DataTexture(data, width, rows * instances, RGBAFormat, FloatType);
@@ -282,7 +282,7 @@ function stateFor(object, g) {
 // weights (InstancedMesh.setMorphAt) and they fit, else one.
 function instanceRows(object, g) {
   if (!object.isInstancedMesh || !object.morphTexture || object.count <= 1) return 1;
-  const perInstance = HEADER + 3 * (g.K * g.perTexel / 4);
+  const perInstance = HEADER + 3 * g.K;
   const rows = Math.ceil(perInstance / Math.min(WIDTH, perInstance));
   if (rows * object.count <= WIDTH) return object.count;
   warnOnce('instances:' + object.uuid, `${NAME}: ${object.count} instances with weights of their own exceed the vector ` +
@@ -360,7 +360,7 @@ function activeRanges(g, chunks, active, offset) {
   const list = [];
   chunks.forEach((c, i) => {
     if (!active[offset + i] || !c.basisSize) return;
-    const k0 = Math.floor(c.s0 / g.perTexel), k1 = Math.ceil((c.s0 + c.basisSize) / g.perTexel);
+    const k0 = c.s0 >> 2, k1 = (c.s0 + c.basisSize + 3) >> 2;
     const last = list[list.length - 1];
     if (last && last[1] >= k0) last[1] = Math.max(last[1], k1); else list.push([k0, k1]);
   });
@@ -376,7 +376,7 @@ function activeRanges(g, chunks, active, offset) {
 // whole vector layout (texture) and into the compact uniform array (the
 // header, then only the vectors of these texels, in order).
 function writeRanges(g, list, s) {
-  const perTexel = 3 * (g.perTexel / 4);
+  const perTexel = 3;  // vectors (x, y, z rows) per feature texel
   let total = HEADER;
   for (const [k0, k1] of list) total += (k1 - k0) * perTexel;
   if (s.compact.length < 4 * total) s.compact = new Float32Array(4 * total);
@@ -412,18 +412,18 @@ function addDisplacement(object, g, index, target) {
 
 // ---- shader ------------------------------------------------------------------------
 
-function pars(capacity) {
+function pars(variant, capacity) {
+  const uniforms = variant & VARIANT_UNIFORMS, instanced = variant & VARIANT_INSTANCED;
+  const vector = uniforms ? 'dmcVec[ i ]'
+    : `texelFetch( dmcVectors, ivec2( i % dmcLayout.y, ${instanced ? 'gl_InstanceID * dmcLayout.z + ' : ''}i / dmcLayout.y ), 0 )`;
   return /* glsl */`
 uniform highp isampler2DArray dmcFeatures;
-uniform highp sampler2D dmcVectors;
-uniform ivec4 dmcLayout;        // feature texels per vertex, vector texture width, rows per instance, flags
+${uniforms ? `uniform vec4 dmcVec[ ${Math.max(1, capacity)} ];` : 'uniform highp sampler2D dmcVectors;'}
+uniform ivec4 dmcLayout;        // feature texels per vertex, vector texture width, rows per instance
 uniform ivec4 dmcRanges[ ${MAX_RANGES} ];  // feature texels [x, y), their first vector z
 uniform ivec4 dmcCounts;        // position ranges [0, x), normal ranges [x, x + y), feature texture width 1 << z
-uniform vec4 dmcVec[ ${Math.max(1, capacity)} ];
 vec4 dmcVector( int i ) {
-	if ( ( dmcLayout.w & ${FLAG_UNIFORMS} ) != 0 ) return dmcVec[ i ];
-	int row = ( dmcLayout.w & ${FLAG_INSTANCED} ) != 0 ? gl_InstanceID * dmcLayout.z : 0;
-	return texelFetch( dmcVectors, ivec2( i % dmcLayout.y, row + i / dmcLayout.y ), 0 );
+	return ${vector};
 }
 vec3 dmcGroup( vec4 f, int o ) {
 	return vec3( dot( f, dmcVector( o ) ), dot( f, dmcVector( o + 1 ) ), dot( f, dmcVector( o + 2 ) ) );
@@ -431,21 +431,15 @@ vec3 dmcGroup( vec4 f, int o ) {
 vec3 dmcMorph( int header, int r0, int r1 ) {
 	vec3 d = dmcVector( header ).xyz;
 	int base = gl_VertexID * dmcLayout.x;
-	bool packed = ( dmcLayout.w & ${FLAG_PACKED} ) != 0;
+	int mask = ( 1 << dmcCounts.z ) - 1;
 	for ( int r = r0; r < r1; r ++ ) {
 		ivec4 range = dmcRanges[ r ];
 		int o = range.z;
 		for ( int k = range.x; k < range.y; k ++ ) {
-			int i = base + k;
-			int row = i >> dmcCounts.z;
-			ivec4 t = texelFetch( dmcFeatures, ivec3( i & ( ( 1 << dmcCounts.z ) - 1 ), row & ${WIDTH - 1}, row >> ${WIDTH_BITS} ), 0 );
-			if ( packed ) {
-				d += dmcGroup( vec4( ( t << 16 ) >> 16 ), o ) + dmcGroup( vec4( t >> 16 ), o + 3 );
-				o += 6;
-			} else {
-				d += dmcGroup( vec4( t ), o );
-				o += 3;
-			}
+			int i = base + k, row = i >> dmcCounts.z;
+			vec4 f = vec4( texelFetch( dmcFeatures, ivec3( i & mask, row & ${WIDTH - 1}, row >> ${WIDTH_BITS} ), 0 ) );
+			d += dmcGroup( f, o );
+			o += 3;
 		}
 	}
 	return d;
@@ -454,12 +448,13 @@ vec3 dmcMorph( int header, int r0, int r1 ) {
 }
 
 // Returns false when the shader lacks the chunks (see ANCHORS).
-function patchShader(shader, uniforms, capacity) {
+function patchShader(shader, uniforms, variant, capacity) {
   let vs = shader.vertexShader;
   if (!ANCHORS.every((a) => vs.includes(a))) return false;
-  vs = vs.replace(ANCHORS[0], ANCHORS[0] + '\n' + pars(capacity));
+  vs = vs.replace(ANCHORS[0], ANCHORS[0] + '\n' + pars(variant, capacity));
   vs = vs.replace(ANCHORS[1], ANCHORS[1] + '\n\ttransformed += dmcMorph( 0, 0, dmcCounts.x );');
-  vs = vs.replace('#include <morphnormal_vertex>', '#include <morphnormal_vertex>\n\tobjectNormal += dmcMorph( 1, dmcCounts.x, dmcCounts.x + dmcCounts.y );');
+  if (variant & VARIANT_NORMALS)
+    vs = vs.replace('#include <morphnormal_vertex>', '#include <morphnormal_vertex>\n\tobjectNormal += dmcMorph( 1, dmcCounts.x, dmcCounts.x + dmcCounts.y );');
   // Per-instance weights are the vector rows here; three.js's chunk would
   // need MORPHTARGETS_COUNT, which a geometry without morph attributes lacks.
   vs = vs.replace('#include <morphinstance_vertex>', '');
@@ -503,18 +498,18 @@ function derive(source, kind) {
   };
   const own = {
     id: nextMaterialId++, isDMCDerivative: true, get dmcState() { return own; }, dmcSource: source, dmcUniforms: uniforms, _listeners: undefined,
-    lastObject: null, lastGeometry: null, unpatchable: null, capacity: 0,
+    lastObject: null, lastGeometry: null, unpatchable: null, variant: 0,
     onBeforeCompile(shader, renderer) {
       source.onBeforeCompile.call(d, shader, renderer);
-      own.capacity = uniformCapacity(renderer);
-      if (!patchShader(shader, uniforms, own.capacity)) own.unpatchable = 'its vertex shader (after onBeforeCompile) lacks three.js\'s morph target chunks';
+      if (!patchShader(shader, uniforms, own.variant, uniformCapacity(renderer)))
+        own.unpatchable = 'its vertex shader (after onBeforeCompile) lacks three.js\'s morph target chunks';
     },
     customProgramCacheKey() {
-      return source.customProgramCacheKey() + '|' + NAME + '-gpu-3';
+      return source.customProgramCacheKey() + '|' + NAME + '-gpu-4-' + own.variant;
     },
     onBeforeRender(renderer, scene, camera, geometry, object, group) {
       source.onBeforeRender.call(d, renderer, scene, camera, geometry, object, group);
-      bind(d, object, geometry);
+      bind(d, object, geometry, renderer);
     },
     dispose() {
       source.dispose();
@@ -524,10 +519,14 @@ function derive(source, kind) {
   const shell = Object.create(Object.getPrototypeOf(source));
   d = new Proxy(shell, {
     get(_, key, receiver) {
+      // A draw needing another variant than the last one changes the
+      // version, which makes three.js look its program up again.
+      if (key === 'version') return source.version * VARIANTS + own.variant;
       return Object.prototype.hasOwnProperty.call(own, key) ? own[key] : Reflect.get(source, key, receiver);
     },
     set(_, key, value) {
       if (key === '_listeners') { own[key] = value; return true; }
+      if (key === 'version') { source.version += 1; return true; }
       if (!forwardSet.has(key) && Object.prototype.hasOwnProperty.call(own, key)) return true;  // read-only here
       return Reflect.set(source, key, value);
     },
@@ -553,7 +552,7 @@ function derive(source, kind) {
 // Before a draw of |object| with derivative |d|: its uniforms on the
 // object's textures, and a new id when the object changed (three.js then
 // uploads them; it skips uniform uploads while the material id repeats).
-function bind(d, object, geometry) {
+function bind(d, object, geometry, renderer) {
   const u = d.dmcUniforms, own = d.dmcState;
   let g = gpuGeometry(geometry);
   if (g && own.unpatchable) {
@@ -565,11 +564,11 @@ function bind(d, object, geometry) {
     const s = stateFor(object, g);
     update(object, s);
     // The uniform array only carries one row, and only while the vectors fit.
-    const uniform = s.instances === 1 && s.compactVectors <= own.capacity;
+    const uniform = s.instances === 1 && s.compactVectors <= uniformCapacity(renderer);
     s.layout[0] = g.K;
     s.layout[1] = s.width;
     s.layout[2] = s.rows;
-    s.layout[3] = (s.instances > 1 ? FLAG_INSTANCED : 0) | (uniform ? FLAG_UNIFORMS : 0) | (g.packed ? FLAG_PACKED : 0);
+    own.variant = (uniform ? VARIANT_UNIFORMS : 0) | (s.instances > 1 ? VARIANT_INSTANCED : 0) | (g.normal.length ? VARIANT_NORMALS : 0);
     u.dmcFeatures.value = g.texture;
     u.dmcVectors.value = uniform ? EMPTY.vectors : s.texture;
     u.dmcVec.value = uniform ? s.compact.subarray(0, 4 * s.compactVectors) : EMPTY.uniforms;
@@ -638,7 +637,7 @@ export function attach(object) {
   }
   let userShadowHook = Object.prototype.hasOwnProperty.call(object, 'onBeforeShadow') ? object.onBeforeShadow : null;
   const shadowHook = function (renderer, obj, camera, shadowCamera, geometry, depthMaterial, group) {
-    if (depthMaterial && depthMaterial.isDMCDerivative) bind(depthMaterial, obj, geometry);
+    if (depthMaterial && depthMaterial.isDMCDerivative) bind(depthMaterial, obj, geometry, renderer);
     if (userShadowHook) userShadowHook.call(this, renderer, obj, camera, shadowCamera, geometry, depthMaterial, group);
   };
   Object.defineProperty(object, 'onBeforeShadow', {

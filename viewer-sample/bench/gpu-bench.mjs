@@ -1,0 +1,107 @@
+// The GPU path against the CPU path and the plain file, in headless
+// Chromium as the tests run it (SwiftShader WebGL): per file, decode ms in
+// the worker, GPU bytes of morph data (three.js's morph texture for the
+// plain file and the CPU path; feature and vector textures for the GPU
+// path, counted at the WebGL calls), the first frame (three.js fills its
+// morph texture then) and the median frame after it, 512 x 512, the clip
+// playing. Each figure is the median over --runs runs, the three loads
+// interleaved in every run.
+//
+// Usage: node bench/gpu-bench.mjs [--runs N] [--frames N] [--scale FILE.dmc.glb] [NAME ...]
+// (default: every sample, set and real-world file of the test inputs, made
+// by tests/make-inputs.mjs; results in bench/out/gpu.json and gpu.md)
+import { mkdirSync, rmSync, symlinkSync, writeFileSync } from 'node:fs';
+import { loadavg } from 'node:os';
+import { dirname, relative, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { makeInputs } from '../tests/make-inputs.mjs';
+import { serve } from '../tests/lib/serve.mjs';
+import { launch, newPage } from '../tests/lib/browser.mjs';
+
+const HERE = dirname(fileURLToPath(import.meta.url));
+const ROOT = resolve(HERE, '..');
+const argv = process.argv.slice(2);
+const opt = (f) => { const i = argv.indexOf(f); if (i < 0) return null; const v = argv[i + 1]; argv.splice(i, 2); return v; };
+const runs = Number(opt('--runs') || 5), frames = Number(opt('--frames') || 30), scale = opt('--scale');
+
+const manifest = makeInputs({ log: () => {} });
+// The files as dmc encodes them by default (no derived test variants).
+const DEFAULTS = (c) => c.args.length === 0 && !c.reuse && !c.instanced && !c.meshopt && !c.name.includes('-');
+let cases = manifest.cases.filter((c) => (c.browser || c.gpu) && (DEFAULTS(c) || c.realworld));
+cases = cases.filter((c) => !c.name.endsWith('-raw'));
+if (argv.length) cases = manifest.cases.filter((c) => argv.includes(c.name));
+const entries = cases.map((c) => ({ name: c.name, kind: c.dataset ? 'set' : c.realworld ? 'real-world' : 'sample', clip: c.clip,
+  dmc: relative(ROOT, c.compressed), plain: relative(ROOT, c.decoded) }));
+if (scale) {
+  const served = resolve(ROOT, 'test-output/data/scale.dmc.glb');
+  if (resolve(scale) !== served) { rmSync(served, { force: true }); symlinkSync(resolve(scale), served); }
+  entries.push({ name: 'scale 1M x 100', kind: 'scale', dmc: 'test-output/data/scale.dmc.glb', plain: null, scale: true });
+}
+
+const median = (xs) => { const s = xs.filter((x) => x !== null && x !== undefined).sort((a, b) => a - b); return s.length ? s[s.length >> 1] : null; };
+
+const server = await serve(ROOT);
+const browser = await launch();
+const results = { date: new Date().toISOString(), runs, frames, loadavg: loadavg(), files: [] };
+try {
+  for (const e of entries) {
+    const samples = { plain: [], cpu: [], gpu: [] };
+    const modes = e.scale ? ['gpu', 'cpu'] : ['plain', 'cpu', 'gpu'];
+    for (let run = 0; run < (e.scale ? 1 : runs); ++run) {
+      for (const mode of modes) {
+        // A fresh page per load: no texture or heap of the previous one.
+        const page = await newPage(browser.context, () => {});
+        await page.goto(server.url + 'index.html');
+        const r = await page.evaluate(async ([e, mode, frames]) => {
+          const m = await import('./tests/lib/gpu-check.mjs');
+          try {
+            const out = await m.measure(mode === 'plain' ? e.plain : e.dmc, mode === 'plain' ? null : mode, { frames: e.scale ? 3 : frames, clip: e.clip });
+            out.glError = m.getRenderer().getContext().getError();
+            return out;
+          } catch (err) {
+            return { error: String(err.message || err) };
+          }
+        }, [e, mode, frames]);
+        await page.close();
+        samples[mode].push(r);
+        process.stdout.write(`${e.name} ${mode} run ${run}: ${r.error ? r.error : `decode ${r.decodeMs.toFixed(1)} ms, frame ${r.frameMs.toFixed(1)} ms`}\n`);
+      }
+    }
+    const row = { name: e.name, kind: e.kind };
+    for (const mode of modes) {
+      const list = samples[mode].filter((r) => !r.error);
+      if (!list.length) { row[mode] = { error: samples[mode][0].error }; continue; }
+      const bytes = list[0].bytes;
+      row[mode] = {
+        decodeMs: median(list.map((r) => r.decodeMs)), loadMs: median(list.map((r) => r.loadMs)),
+        firstFrameMs: median(list.map((r) => r.firstFrameMs)), frameMs: median(list.map((r) => r.frameMs)),
+        morphBytes: mode === 'gpu' ? bytes.features + bytes.vectors + bytes.morph : bytes.morph, bytes, worker: list[0].worker,
+        gpuPrimitives: list[0].gpuPrimitives, meshes: list[0].meshes, fallbacks: list[0].fallbacks, glError: list[0].glError,
+      };
+    }
+    results.files.push(row);
+  }
+} finally {
+  await browser.close();
+  await server.close();
+}
+
+const fmtB = (b) => (b === undefined || b === null ? '-' : b >= 1e6 ? (b / 1e6).toFixed(2) + ' MB' : (b / 1e3).toFixed(1) + ' KB');
+const fmtMs = (x) => (x === null || x === undefined ? '-' : x.toFixed(1));
+const lines = [
+  `GPU path benchmark, ${results.date}, ${runs} runs (medians), ${frames} frames per run, load average ${results.loadavg.map((x) => x.toFixed(2)).join(' ')}`,
+  '',
+  '| file | kind | decode ms CPU path | decode ms GPU path | morph data plain | CPU path | GPU path | ratio | first frame ms plain / CPU / GPU | frame ms plain / CPU / GPU |',
+  '|---|---|---|---|---|---|---|---|---|---|',
+];
+for (const r of results.files) {
+  const p = r.plain || {}, c = r.cpu || {}, g = r.gpu || {};
+  const ratio = c.morphBytes && g.morphBytes ? (c.morphBytes / g.morphBytes).toFixed(1) + 'x' : '-';
+  lines.push(`| ${r.name} | ${r.kind} | ${c.error ? 'error' : fmtMs(c.decodeMs)} | ${fmtMs(g.decodeMs)} | ${fmtB(p.morphBytes)} | ${fmtB(c.morphBytes)} | ` +
+    `${fmtB(g.morphBytes)} | ${ratio} | ${fmtMs(p.firstFrameMs)} / ${fmtMs(c.firstFrameMs)} / ${fmtMs(g.firstFrameMs)} | ` +
+    `${fmtMs(p.frameMs)} / ${fmtMs(c.frameMs)} / ${fmtMs(g.frameMs)} |`);
+}
+mkdirSync(resolve(HERE, 'out'), { recursive: true });
+writeFileSync(resolve(HERE, 'out/gpu.json'), JSON.stringify(results, null, 1));
+writeFileSync(resolve(HERE, 'out/gpu.md'), lines.join('\n') + '\n');
+console.log('\n' + lines.join('\n'));
