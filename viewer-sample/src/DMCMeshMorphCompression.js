@@ -23,10 +23,12 @@
 // (all skins bound, every node's matrix known) and leaves them unset until
 // then.
 //
-// { reconstruct: 'gpu' } keeps the stream's factors instead of the targets
-// (V x N integer features in a texture instead of three.js's V x T morph
-// texture) and reconstructs in the vertex shader (dmc-gpu.js); a primitive
-// that cannot run there is decoded for the CPU path, with one console note.
+// By default (reconstruct: 'gpu') the plugin keeps the stream's factors
+// instead of the targets (V x N integer features in a texture instead of
+// three.js's V x T morph texture) and reconstructs in the vertex shader
+// (dmc-gpu.js); a primitive that cannot run there is decoded for the CPU
+// path, with one console note. reconstruct: 'cpu' decodes every target to
+// float attributes, for code that reads geometry.morphAttributes.
 import { Box3, Float32BufferAttribute, Matrix4, Sphere, Vector3 } from 'three';
 import { attach, gpuGeometry, gpuLimitReason, materialReason, prepareGeometry, shareGPUData, unwrap } from './dmc-gpu.js';
 
@@ -41,9 +43,10 @@ export class DMCMeshMorphCompression {
    *   targets also carry float data (fallback files); { tangents: false }
    *   also decode TANGENT streams, into geometry.morphAttributes.tangent
    *   (three.js's shaders do not morph tangents, so by default they are
-   *   not decoded); { reconstruct: 'cpu' } decoded float targets in
-   *   three.js's morph texture, 'gpu' the factors, reconstructed in the
-   *   vertex shader (see dmc-gpu.js), where the primitive allows it.
+   *   not decoded); { reconstruct: 'gpu' } (the default) the factors,
+   *   reconstructed in the vertex shader (see dmc-gpu.js) where the
+   *   primitive allows it, 'cpu' decoded float targets in
+   *   geometry.morphAttributes, which three.js expands to its morph texture.
    */
   constructor(parser, decoder, options = {}) {
     this.name = NAME;
@@ -57,7 +60,7 @@ export class DMCMeshMorphCompression {
     this._done = new Map();  // BufferGeometry -> Promise, for geometries shared by primitives
     this._boxes = new Map();  // geometry -> per-vertex ranges (vertexBoxes), for skinned bounds
     this.skinnedBounds = { meshes: 0, ms: 0 };  // afterRoot's work
-    this.reconstruct = options.reconstruct || 'cpu';
+    this.reconstruct = options.reconstruct || 'gpu';
     if (!['cpu', 'gpu'].includes(this.reconstruct)) throw new Error(NAME + ': reconstruct must be \'cpu\' or \'gpu\'');
     this.fallbacks = [];     // { mesh, primitive, reason } of primitives the GPU path left to the CPU
     this._weights = new Map();  // decoded geometry -> its mesh's weights and names, for afterRoot
@@ -266,7 +269,13 @@ export class DMCMeshMorphCompression {
       const chunks = chunksOf[name];
       if (name === 'tangent') {
         const data = new Float32Array(T * V * 3);
-        for (const { stream, first } of chunks) data.set(await this.decoder.decodeAsync(stream, triangles, base), first * V * 3);
+        const stat = this._stat(meshIndex, primIndex, semantic, V, triangles, T, chunks, data.byteLength);
+        for (const { stream, first } of chunks) {
+          data.set(await this.decoder.decodeAsync(stream, triangles, base, (t, w, st) => {
+            stat.decodeMs += t; stat.worker = w; stat.stages = stat.stages || st;
+          }), first * V * 3);
+        }
+        this.stats.push(stat);
         geometry.morphAttributes.tangent = targetAttributes(data, V, T, names);
         return;
       }
@@ -285,7 +294,8 @@ export class DMCMeshMorphCompression {
       geometry.userData.dmc[semantic] = { streamBytes: stat.streamBytes, decodeMs: stat.decodeMs, worker: stat.worker, reconstruct: 'gpu' };
     }));
     const boxes = rangeBoxes(base, factors.position, range.convex);
-    const gpu = prepareGeometry(geometry, { position: factors.position, normal: factors.normal || [], targetCount: T, names });
+    const gpu = prepareGeometry(geometry, { position: factors.position, normal: factors.normal || [], targetCount: T, names,
+      label: 'mesh ' + meshIndex + ' primitive ' + primIndex });
     geometry.userData.dmc.gpu = gpu;
     for (const s of this.stats) if (s.mesh === meshIndex && s.primitive === primIndex && s.reconstruct === 'gpu' && s.semantic === 'POSITION') s.outputBytes = gpu.bytes;
     delete geometry.morphAttributes.position;
@@ -387,6 +397,7 @@ export class DMCMeshMorphCompression {
       });
     }
     this.skinnedBounds.ms = performance.now() - t0;
+    this._boxes.clear();  // 48 bytes a vertex, needed only here
     return null;
   }
 }

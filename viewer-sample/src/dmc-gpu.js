@@ -164,11 +164,12 @@ function featureTexture(V, K, chunks) {
 /**
  * Registers the GPU data of |geometry|: |position| and |normal| are lists of
  * chunks { first, targetCount, basisSize, features, basis, average } in
- * target order (normal may be empty); |names| the targets' names. The features
+ * target order (normal may be empty); |names| the targets' names, |label| what
+ * the console calls the primitive. The features
  * are kept only in the texture's data (they are integers); the chunks keep
  * basis and average for the per-frame vectors. Returns { bytes, texelsPerVertex, format }.
  */
-export function prepareGeometry(geometry, { position, normal = [], targetCount, names }) {
+export function prepareGeometry(geometry, { position, normal = [], targetCount, names, label }) {
   const V = geometry.attributes.position.count;
   const slots = slotLayout(position.map((c) => c.basisSize), normal.map((c) => c.basisSize));
   const place = (list, starts) => list.map((c, i) => ({ first: c.first, targetCount: c.targetCount, basisSize: c.basisSize,
@@ -177,7 +178,8 @@ export function prepareGeometry(geometry, { position, normal = [], targetCount, 
   const K = slots.K;
   const { texture, data, bytes, bits } = featureTexture(V, K, [...pos, ...nrm]);
   for (const c of [...pos, ...nrm]) delete c.features;  // the texture data holds them
-  const g = { mode: 'gpu', V, K, T: targetCount, bits, position: pos, normal: nrm, texture, data, bytes, reason: null, names: names || [] };
+  const g = { mode: 'gpu', V, K, T: targetCount, bits, position: pos, normal: nrm, texture, data, bytes, reason: null, names: names || [],
+    label: label || geometry.name || 'a geometry' };
   GEOMETRIES.set(geometry, g);
   geometry.addEventListener('dispose', () => texture.dispose());
   return { bytes, texelsPerVertex: K, format: texture.internalFormat };
@@ -237,7 +239,7 @@ function fallBack(geometry, g, why) {
   if (g.mode !== 'gpu') return;
   g.mode = 'cpu';
   g.reason = why;
-  warnOnce('late:' + geometry.uuid, `${NAME}: GPU reconstruction unavailable for ${geometry.name || 'a geometry'} (${why}); ` +
+  warnOnce('late:' + geometry.uuid, `${NAME}: GPU reconstruction unavailable for ${g.label} (${why}); ` +
     'its targets are now reconstructed on the CPU');
   const names = g.names || [];
   for (const semantic of ['position', 'normal']) {
@@ -611,7 +613,8 @@ function wrapMaterial(m) {
  * GPU data) render through the reconstruction: its material, shadow
  * materials, onBeforeShadow, clone and getVertexPosition become the GPU
  * path's, and whatever the application assigns to them later is wrapped in
- * turn. Idempotent.
+ * turn; a material drawn in its place (scene.overrideMaterial) moves the
+ * geometry to the CPU path. Idempotent.
  */
 export function attach(object) {
   if (ATTACHED.has(object)) return;
@@ -642,6 +645,20 @@ export function attach(object) {
   };
   Object.defineProperty(object, 'onBeforeShadow', {
     configurable: true, enumerable: false, get() { return shadowHook; }, set(f) { userShadowHook = f; },
+  });
+  // A material drawn in place of the mesh's own (scene.overrideMaterial: a
+  // depth, normal or outline pass) is shared by every object, so it cannot
+  // carry this one's vectors: the geometry goes to the CPU path, before
+  // this draw picks its program.
+  let userRenderHook = Object.prototype.hasOwnProperty.call(object, 'onBeforeRender') ? object.onBeforeRender : null;
+  const renderHook = function (renderer, scene, camera, geometry, drawn, group) {
+    const g = gpuGeometry(geometry);
+    if (g && drawn && !drawn.isDMCDerivative)
+      fallBack(geometry, g, (drawn.name || drawn.type) + ' drawn in place of the mesh\'s material (scene.overrideMaterial)');
+    if (userRenderHook) userRenderHook.call(this, renderer, scene, camera, geometry, drawn, group);
+  };
+  Object.defineProperty(object, 'onBeforeRender', {
+    configurable: true, enumerable: false, get() { return renderHook; }, set(f) { userRenderHook = f; },
   });
   const proto = Object.getPrototypeOf(object);
   object.clone = function (recursive) {

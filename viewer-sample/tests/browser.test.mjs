@@ -1,7 +1,8 @@
 // Browser tests: Debian's chromium (playwright-core, headless, SwiftShader
 // WebGL) opens index.html on each test file (every file of samples/ and of
 // ../shared/data/realworld/, skinned ones included) through GLTFLoader +
-// DRACOLoader + the plugin, plays to a frame and checks that
+// DRACOLoader + the plugin (its default, the GPU path; the CPU path on two
+// files; tests/gpu.test.mjs compares the two), plays to a frame and checks that
 //  - the decoded targets (POSITION, NORMAL, TANGENT, every primitive) equal
 //    the native decode bit for bit (SHA-256),
 //  - V, F, T match `dmc info`, the KG error matches `dmc compare`,
@@ -132,11 +133,12 @@ function thumbDiff(a, b) {
   return n;
 }
 
-async function openViewer(c, { workers = 1, original = true, simd = true } = {}) {
+async function openViewer(c, { workers = 1, original = true, simd = true, reconstruct = null } = {}) {
   const page = await newPage(browser.context, (m) => { if (!/GPU stall|THREE\.Clock/.test(m)) console.log('#' + m); });
   const q = new URLSearchParams({ url: relative(ROOT, c.compressed), frame: '0', workers: String(workers), tangents: '1', checkBounds: '1' });
   if (original) q.set('original', servedOriginal(c));
   if (!simd) q.set('simd', '0');
+  if (reconstruct) q.set('reconstruct', reconstruct);
   if (c.clip !== undefined) q.set('clip', String(c.clip));
   await page.goto(server.url + 'index.html?' + q.toString());
   await page.waitForFunction(() => window.viewer && window.viewer.ready, null, { timeout: 60000 });
@@ -172,6 +174,7 @@ function checkSummary(c, s) {
   assert.equal(s.targets, Math.max(...prims.map((p) => p.targets)));
   assert.equal(s.worker, true, 'decoded in a worker');
   assert.equal(s.wasm, 'simd', 'the SIMD build in chromium');
+  assert.deepEqual(s.fallbacks, [], 'primitives left to the CPU path');
 }
 
 // From a .gltf with external files: one self-contained GLB (the page loads
@@ -258,13 +261,19 @@ async function checkRendering(c, page, s) {
   if (c.mixes) assert.ok(mixed >= 2, `the clip mixes targets, but ${mixed} influence(s) are nonzero at frame ${k}`);
 }
 
-for (const c of browserCases) {
-  test(`browser: ${c.name}`, { timeout: 180000 }, async () => {
-    const { page, summary: s } = await openViewer(c);
+// The default run of each file, and the CPU path on a skinned blendshape
+// file and a frame sequence.
+const runs = [...browserCases.map((c) => [c, null]),
+  ...browserCases.filter((c) => c.name === 'skinned-face' || c.name === (haveDataset ? 'horse-gallop' : 'bending-tube')).map((c) => [c, 'cpu'])];
+for (const [c, reconstruct] of runs) {
+  test(`browser: ${c.name}${reconstruct ? ' (reconstruct=' + reconstruct + ')' : ''}`, { timeout: 180000 }, async () => {
+    const { page, summary: s } = await openViewer(c, { reconstruct });
     try {
       console.log(`# ${c.name}: ${s.fileBytes} B, V=${s.vertices} F=${s.triangles} T=${s.targets}, decode ${s.decodeMs.toFixed(1)} ms ` +
-        `(${s.worker ? 'worker' : 'main thread'}), load ${s.loadMs.toFixed(1)} ms, KG ${s.kg === null ? 'n/a' : s.kg.toFixed(4) + ' %'}`);
+        `(${s.worker ? 'worker' : 'main thread'}), load ${s.loadMs.toFixed(1)} ms, KG ${s.kg === null ? 'n/a' : s.kg.toFixed(4) + ' %'}, ` +
+        `reconstruction ${s.reconstruct}`);
       checkSummary(c, s);
+      assert.equal(s.reconstruct, reconstruct || 'gpu', 'the reconstruction the page asked for');
       if (c.source.endsWith('.gltf')) checkGltfSource(c, s);
       const hashes = await checkHashes(c, page);
       await checkBounds(c, page, s, hashes.length);

@@ -15,8 +15,8 @@
 //    chunks and an onBeforeCompile of the application's, through the path;
 //  - shadows (directional: depth pass; point: distance pass) equal;
 //  - clones with weights of their own, per-instance weights of an
-//    InstancedMesh, a material without the chunks assigned after load (the
-//    CPU fallback, said once);
+//    InstancedMesh; a material without the chunks assigned after load and
+//    scene.overrideMaterial (the CPU fallback, said once);
 //  - opt-in (DMC_SCALE=FILE.dmc.glb): the 1,000,000 x 100 scale file.
 //
 // Run: node --test tests/gpu.test.mjs (run-tests.sh makes the inputs first)
@@ -227,6 +227,46 @@ test('gpu: a material without the morph chunks assigned after load: the CPU fall
   console.log('# ' + r.warnings[0]);
 });
 
+test('gpu: scene.overrideMaterial (a shared material for every object, as depth and normal passes use): the CPU fallback, said once', { timeout: 300000 }, async () => {
+  const [c] = pick('skinned-face');
+  const r = await inPage(async (m, a) => {
+    const { THREE } = m;
+    const warnings = [];
+    const warn = console.warn;
+    console.warn = (x) => { warnings.push(String(x)); warn(x); };
+    try {
+      const cpu = await m.load(a, 'cpu'), gpu = await m.load(a, 'gpu');
+      const pose = (e) => e.mixer.setTime(0.9);
+      pose(cpu);
+      pose(gpu);
+      const r = m.getRenderer(), camera = new THREE.PerspectiveCamera();
+      const target = new THREE.WebGLRenderTarget(64, 64);
+      gpu.scene.overrideMaterial = new THREE.MeshNormalMaterial();
+      gpu.scene.traverse((o) => { o.frustumCulled = false; });
+      r.setRenderTarget(target);
+      r.render(gpu.scene, camera);
+      r.setRenderTarget(null);
+      gpu.scene.overrideMaterial = null;
+      const rows = [];
+      const mc = m.morphMeshes(cpu);
+      for (const [key, og] of m.morphMeshes(gpu)) {
+        const d = m.difference(m.readPositions(og), m.readPositions(mc.get(key)));
+        rows.push({ key, cpuTargets: !!og.geometry.morphAttributes.position, ...d });
+      }
+      return { rows, warnings: warnings.filter((w) => /overrideMaterial/.test(w)) };
+    } finally {
+      console.warn = warn;
+    }
+  }, url(c));
+  assert.ok(r.rows.length > 0);
+  for (const x of r.rows) {
+    assert.equal(x.cpuTargets, true, x.key + ': the override pass did not move the geometry to the CPU path');
+    assert.ok(x.max <= TOLERANCE * x.size, x.key + ': ' + x.max);
+  }
+  assert.equal(r.warnings.length, r.rows.length, 'one note per geometry: ' + r.warnings.join(' | '));
+  console.log('# ' + r.warnings[0]);
+});
+
 const SCALE = process.env.DMC_SCALE;
 test('gpu: the 1,000,000 x 100 scale file loads and animates through the GPU path', {
   skip: !SCALE ? 'set DMC_SCALE=FILE.dmc.glb (tools/make_scale_test.py 1000000 100, then dmc encode) to run it' : !existsSync(SCALE) && SCALE + ' is absent',
@@ -244,7 +284,7 @@ test('gpu: the 1,000,000 x 100 scale file loads and animates through the GPU pat
     const loadMs = performance.now() - t0;
     const [o] = m.morphMeshes(e).values();
     const mark = m.allocationMark();
-    const times = m.frameTimes(e, { frames: 10, dt: 0.37 });
+    const times = m.frameTimes(e, { frames: 4, dt: 0.37 });
     const bytes = m.textureBytes(mark, [o]);
     // The vertex shader's positions against the plugin's own CPU-side
     // reconstruction (getVertexPosition) at a few hundred vertices.

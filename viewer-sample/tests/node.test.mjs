@@ -196,8 +196,8 @@ for (const c of manifest.cases) {
   });
 
   if (!c.draco || c.skinned) {
-    test(`${c.name}: GLTFLoader plugin in Node gives the native targets`, { skip: c.draco && 'Draco in the file (no DRACOLoader in Node)' }, async () => {
-      const gltf = await parseWithPlugin(c.compressed, DMCDecoder, { tangents: true });
+    test(`${c.name}: GLTFLoader plugin in Node (CPU path) gives the native targets`, { skip: c.draco && 'Draco in the file (no DRACOLoader in Node)' }, async () => {
+      const gltf = await parseWithPlugin(c.compressed, DMCDecoder, { tangents: true, reconstruct: 'cpu' });
       const { geometries: geos, objects } = geometries(gltf);
       const dec = readGLB(c.decoded);
       const comp = readGLB(c.compressed);
@@ -493,6 +493,13 @@ test('GPU path: fallbacks to the CPU path, said once, for what the shader cannot
   assert.throws(() => new DMCMeshMorphCompression(gltf.parser, DMCDecoder, { reconstruct: 'shader' }), /reconstruct must be/);
 });
 
+test('the GPU path is the default', async () => {
+  const c = manifest.cases.find((x) => x.name === 'bending-tube-raw');
+  const gltf = await parseWithPlugin(c.compressed, DMCDecoder);
+  assert.ok(gpuGeometry(geometries(gltf).geometries.get('0/0')));
+  assert.equal(gltf.parser.plugins.DMC_mesh_morph_compression.reconstruct, 'gpu');
+});
+
 test('GPU path: a mesh built by hand from a GPU geometry and material, and material swaps, keep the GPU path', async () => {
   const c = manifest.cases.find((x) => x.name === 'bending-tube-raw');
   const gltf = await parseWithPlugin(c.compressed, DMCDecoder, { reconstruct: 'gpu' });
@@ -529,7 +536,7 @@ test('decoders from bytes and compiled modules; plugin errors', async () => {
   plain.scene.traverse((o) => { if (o.isMesh && o.geometry.morphAttributes.position) n += o.geometry.morphAttributes.position.length; });
   assert.ok(n > 0);
   // ... and with decodeFallback the streams replace them, bit-identically.
-  const both = await parseWithPlugin(fb.compressed, DMCDecoder, { decodeFallback: true });
+  const both = await parseWithPlugin(fb.compressed, DMCDecoder, { decodeFallback: true, reconstruct: 'cpu' });
   assert.equal(both.parser.plugins.DMC_mesh_morph_compression.stats.length, 1);
   const dec = readGLB(fb.decoded);
   const g = geometries(both).geometries.get('0/0');
