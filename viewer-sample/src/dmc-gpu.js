@@ -179,7 +179,7 @@ export function prepareGeometry(geometry, { position, normal = [], targetCount, 
   const { texture, data, bytes, bits } = featureTexture(V, K, [...pos, ...nrm]);
   for (const c of [...pos, ...nrm]) delete c.features;  // the texture data holds them
   const g = { mode: 'gpu', V, K, T: targetCount, bits, position: pos, normal: nrm, texture, data, bytes, reason: null, names: names || [],
-    label: label || geometry.name || 'a geometry' };
+    label: label || geometry.name || 'a geometry', geometries: [geometry] };
   GEOMETRIES.set(geometry, g);
   geometry.addEventListener('dispose', () => texture.dispose());
   return { bytes, texelsPerVertex: K, format: texture.internalFormat };
@@ -190,6 +190,7 @@ export function shareGPUData(copy, geometry) {
   const g = GEOMETRIES.get(geometry);
   if (!g) return;
   GEOMETRIES.set(copy, g);
+  g.geometries.push(copy);
   if (geometry.boundingBox) copy.boundingBox = geometry.boundingBox.clone();
   if (geometry.boundingSphere) copy.boundingSphere = geometry.boundingSphere.clone();
 }
@@ -239,7 +240,7 @@ function fallBack(geometry, g, why) {
   if (g.mode !== 'gpu') return;
   g.mode = 'cpu';
   g.reason = why;
-  warnOnce('late:' + geometry.uuid, `${NAME}: GPU reconstruction unavailable for ${g.label} (${why}); ` +
+  warnOnce('late:' + g.label + geometry.uuid, `${NAME}: GPU reconstruction unavailable for ${g.label} (${why}); ` +
     'its targets are now reconstructed on the CPU');
   const names = g.names || [];
   for (const semantic of ['position', 'normal']) {
@@ -250,9 +251,9 @@ function fallBack(geometry, g, why) {
       if (names[t] !== undefined) a.name = String(names[t]);
       list.push(a);
     }
-    geometry.morphAttributes[semantic] = list;
+    for (const copy of g.geometries) copy.morphAttributes[semantic] = list;
   }
-  geometry.morphTargetsRelative = true;
+  for (const copy of g.geometries) copy.morphTargetsRelative = true;
   g.texture.dispose();
 }
 
@@ -674,12 +675,6 @@ export function attach(object) {
     if (this.isSkinnedMesh) this.applyBoneTransform(index, target);
     return target;
   };
-}
-
-/** Bytes of |object|'s vector texture (0 before its first draw). */
-export function vectorBytes(object) {
-  const s = STATES.get(object);
-  return s ? s.data.byteLength : 0;
 }
 
 /** The feature texture of |object|'s geometry and its vector texture, or null (for accounting and tests). */
