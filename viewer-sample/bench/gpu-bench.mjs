@@ -25,12 +25,14 @@ const opt = (f) => { const i = argv.indexOf(f); if (i < 0) return null; const v 
 const runs = Number(opt('--runs') || 5), frames = Number(opt('--frames') || 30), scale = opt('--scale');
 
 const manifest = makeInputs({ log: () => {} });
-// The files as dmc encodes them by default (no derived test variants).
-const DEFAULTS = (c) => c.args.length === 0 && !c.reuse && !c.instanced && !c.meshopt && !c.name.includes('-');
-let cases = manifest.cases.filter((c) => (c.browser || c.gpu) && (DEFAULTS(c) || c.realworld));
-cases = cases.filter((c) => !c.name.endsWith('-raw'));
+// The shipped files (samples/, ../shared/data, its realworld/) as dmc
+// encodes them by default: no derived test variants.
+const SAMPLES = resolve(ROOT, '../samples');
+const shipped = (c) => c.args.length === 0 && !c.derive && !c.reuse && !c.instanced && !c.meshopt &&
+  (c.dataset || c.realworld || dirname(resolve(c.source)) === SAMPLES);
+let cases = manifest.cases.filter(shipped);
 if (argv.length) cases = manifest.cases.filter((c) => argv.includes(c.name));
-const entries = cases.map((c) => ({ name: c.name, kind: c.dataset ? 'set' : c.realworld ? 'real-world' : 'sample', clip: c.clip,
+const entries = cases.map((c) => ({ name: c.name, kind: c.dataset ? 'shipped set' : c.realworld ? 'real-world' : 'sample', clip: c.clip,
   dmc: relative(ROOT, c.compressed), plain: relative(ROOT, c.decoded) }));
 if (scale) {
   const served = resolve(ROOT, 'test-output/data/scale.dmc.glb');
@@ -86,18 +88,19 @@ try {
   await server.close();
 }
 
-const fmtB = (b) => (b === undefined || b === null ? '-' : b >= 1e6 ? (b / 1e6).toFixed(2) + ' MB' : (b / 1e3).toFixed(1) + ' KB');
+const fmtB = (b) => (b === undefined || b === null ? '-' : b >= 1e6 ? (b / 1e6).toFixed(2) + ' MB' : b >= 1e3 ? (b / 1e3).toFixed(1) + ' KB' : b + ' B');
 const fmtMs = (x) => (x === null || x === undefined ? '-' : x.toFixed(1));
 const lines = [
   `GPU path benchmark, ${results.date}, ${runs} runs (medians), ${frames} frames per run, load average ${results.loadavg.map((x) => x.toFixed(2)).join(' ')}`,
   '',
-  '| file | kind | decode ms CPU path | decode ms GPU path | morph data plain | CPU path | GPU path | ratio | first frame ms plain / CPU / GPU | frame ms plain / CPU / GPU |',
+  '| file | kind | decode ms (worker) CPU / GPU path | load ms plain / CPU / GPU | GPU morph data plain | CPU path | GPU path | plain / GPU | first frame ms plain / CPU / GPU | frame ms plain / CPU / GPU |',
   '|---|---|---|---|---|---|---|---|---|---|',
 ];
 for (const r of results.files) {
   const p = r.plain || {}, c = r.cpu || {}, g = r.gpu || {};
   const ratio = c.morphBytes && g.morphBytes ? (c.morphBytes / g.morphBytes).toFixed(1) + 'x' : '-';
-  lines.push(`| ${r.name} | ${r.kind} | ${c.error ? 'error' : fmtMs(c.decodeMs)} | ${fmtMs(g.decodeMs)} | ${fmtB(p.morphBytes)} | ${fmtB(c.morphBytes)} | ` +
+  lines.push(`| ${r.name} | ${r.kind} | ${c.error ? 'error' : fmtMs(c.decodeMs)} / ${fmtMs(g.decodeMs)} | ` +
+    `${fmtMs(p.loadMs)} / ${fmtMs(c.loadMs)} / ${fmtMs(g.loadMs)} | ${fmtB(p.morphBytes)} | ${fmtB(c.morphBytes)} | ` +
     `${fmtB(g.morphBytes)} | ${ratio} | ${fmtMs(p.firstFrameMs)} / ${fmtMs(c.firstFrameMs)} / ${fmtMs(g.firstFrameMs)} | ` +
     `${fmtMs(p.frameMs)} / ${fmtMs(c.frameMs)} / ${fmtMs(g.frameMs)} |`);
 }

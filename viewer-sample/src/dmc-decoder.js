@@ -152,7 +152,7 @@ function dmcCore(exports) {
         if (options.ranges) {
           const { convex, lo, hi } = options.ranges;
           if (6 * V > LIMIT) throw new Error('DMC_mesh_morph_compression: ranges too large');
-          const rp = take(6 * V * 8), scratch = take(16 * N);
+          const rp = take(6 * V * 8), scratch = take(32 * N + 16);
           new Float64Array(memory.buffer, rp, 6 * V).fill(0);
           if (exports.dmcw_target_ranges(fp, bpp, ap, V, T, N, convex ? 1 : 0, lo, hi, rp, scratch) !== 0)
             throw new Error('DMC_mesh_morph_compression: ranges too large');

@@ -113,69 +113,139 @@ DMCW_EXPORT int dmcw_decode_features(const void* data, uint32_t size, const uint
   return finish(dmc_decode_features(data, size, &p, &f), &p, &timing, stage_ms);
 }
 
-/* Targets of vertices v0 .. v0+3 at once (vector lanes where the build has
- * them), each exactly as dmc_decode computes it: float32, the average
- * first, then the products in order j = 0 .. N-1, so the bounds equal those
- * the CPU path computes from the decoded targets. The three axes of a target
- * are independent chains, which keeps the adds from waiting on each other. */
+/* Targets of vertices v0 .. v0+7 at once (two groups of vector lanes where
+ * the build has them), each exactly as dmc_decode computes it: float32, the
+ * average first, then the products in order j = 0 .. N-1, so the bounds
+ * equal those the CPU path computes from the decoded targets. The three axes
+ * of both groups are six independent chains, which keeps the adds from
+ * waiting on each other. */
+#if defined(__wasm_simd128__)
 typedef float dmcw_f4 __attribute__((vector_size(16)));
 
 static void target_lanes(const dmcw_f4* c, const float* basis, const float* average, uint32_t N, dmcw_f4* out) {
   const float* bx = basis;
   const float* by = basis + N;
   const float* bz = basis + 2 * (size_t)N;
-  dmcw_f4 x = (dmcw_f4){average[0], average[0], average[0], average[0]};
-  dmcw_f4 y = (dmcw_f4){average[1], average[1], average[1], average[1]};
-  dmcw_f4 z = (dmcw_f4){average[2], average[2], average[2], average[2]};
+  const dmcw_f4 ax = {average[0], average[0], average[0], average[0]};
+  const dmcw_f4 ay = {average[1], average[1], average[1], average[1]};
+  const dmcw_f4 az = {average[2], average[2], average[2], average[2]};
+  dmcw_f4 x0 = ax, y0 = ay, z0 = az, x1 = ax, y1 = ay, z1 = az;
   for (uint32_t j = 0; j < N; ++j) {
-    x = x + c[j] * bx[j];
-    y = y + c[j] * by[j];
-    z = z + c[j] * bz[j];
+    const dmcw_f4 c0 = c[2 * j], c1 = c[2 * j + 1];
+    x0 = x0 + c0 * bx[j];
+    y0 = y0 + c0 * by[j];
+    z0 = z0 + c0 * bz[j];
+    x1 = x1 + c1 * bx[j];
+    y1 = y1 + c1 * by[j];
+    z1 = z1 + c1 * bz[j];
   }
-  out[0] = x;
-  out[1] = y;
-  out[2] = z;
+  out[0] = x0;
+  out[1] = y0;
+  out[2] = z0;
+  out[3] = x1;
+  out[4] = y1;
+  out[5] = z1;
 }
 
-/* Folds one target value into a vertex's range (lo, hi): the box of 0 and
- * every value when |convex| (frame sequences), else the sum of each value's
- * range over the weights [w_lo, w_hi], in double as the plugin's CPU path. */
-static void fold(double* lo, double* hi, float value, int convex, double w_lo, double w_hi) {
+#endif
+
+/* The sum of each target's range over the weights [w_lo, w_hi], folded
+ * into a vertex's (lo, hi) in double, as the plugin's CPU path sums them. */
+static void fold_sum(double* lo, double* hi, float value, double w_lo, double w_hi) {
   const double x = value;
-  if (convex) {
-    if (x < *lo) *lo = x;
-    if (x > *hi) *hi = x;
-  } else {
-    const double a = w_lo * x, b = w_hi * x;
-    *lo += a < b ? a : b;
-    *hi += a > b ? a : b;
-  }
+  const double a = w_lo * x, b = w_hi * x;
+  *lo += a < b ? a : b;
+  *hi += a > b ? a : b;
 }
+
+#if defined(__wasm_simd128__)
+/* Lane-wise x where |take| is set, else keep (a bit select: exact, and -0
+ * stays apart from +0 as in the CPU path's `if (x < lo) lo = x`). */
+typedef int dmcw_i4 __attribute__((vector_size(16)));
+static dmcw_f4 pick4(dmcw_i4 take, dmcw_f4 x, dmcw_f4 keep) {
+  return (dmcw_f4)((take & (dmcw_i4)x) | (~take & (dmcw_i4)keep));
+}
+#endif
 
 /* Per vertex, the range of its displacement over the weights: ranges[6v + a]
  * (low) and ranges[6v + 3 + a] (high), folded into what the caller passes
- * (zeros for a first stream; a later chunk's targets continue the fold).
- * |scratch| holds 4 * N floats. Returns 0, or -1 when a count overflows. */
+ * (zeros for a first stream): the box of 0 and every target when |convex|
+ * (frame sequences; min and max are exact in float32, so they stay in
+ * vector lanes until the end), else the sum of each target's range over
+ * [w_lo, w_hi]. |scratch| holds 8 * N floats and 16 bytes of slack. Returns 0, or -1 when a count
+ * overflows. */
+#if defined(__wasm_simd128__)
 DMCW_EXPORT int dmcw_target_ranges(const float* features, const float* basis, const float* average, uint32_t V,
                                    uint32_t T, uint32_t N, int convex, double w_lo, double w_hi, double* ranges,
                                    float* scratch) {
   if ((uint64_t)N * 4 > 0x3fffffffu || (uint64_t)T * 3 > 0x3fffffffu) return -1;
-  dmcw_f4* c = (dmcw_f4*)scratch;
-  for (uint32_t v0 = 0; v0 < V; v0 += 4) {
-    const uint32_t lanes = V - v0 < 4 ? V - v0 : 4;
+  dmcw_f4* c = (dmcw_f4*)(((uintptr_t)scratch + 15) & ~(uintptr_t)15);  /* vector alignment */
+  for (uint32_t v0 = 0; v0 < V; v0 += 8) {
+    const uint32_t lanes = V - v0 < 8 ? V - v0 : 8;
     for (uint32_t j = 0; j < N; ++j)
-      for (uint32_t l = 0; l < 4; ++l) c[j][l] = l < lanes ? features[(size_t)(v0 + l) * N + j] : 0.0f;
+      for (uint32_t l = 0; l < 8; ++l) c[2 * j + l / 4][l % 4] = l < lanes ? features[(size_t)(v0 + l) * N + j] : 0.0f;
+    dmcw_f4 lo[6] = {{0}}, hi[6] = {{0}};
     for (uint32_t t = 0; t < T; ++t) {
-      dmcw_f4 xyz[3];
+      dmcw_f4 xyz[6];  /* x, y, z of vertices v0 .. v0+3, then of v0+4 .. v0+7 */
       target_lanes(c, basis + (size_t)3 * t * N, average + 3 * (size_t)t, N, xyz);
-      for (uint32_t l = 0; l < lanes; ++l) {
-        double* o = ranges + 6 * (size_t)(v0 + l);
-        for (uint32_t a = 0; a < 3; ++a) fold(o + a, o + 3 + a, xyz[a][l], convex, w_lo, w_hi);
+      for (uint32_t k = 0; k < 6; ++k) {
+        if (convex) {
+          lo[k] = pick4(xyz[k] < lo[k], xyz[k], lo[k]);
+          hi[k] = pick4(xyz[k] > hi[k], xyz[k], hi[k]);
+          continue;
+        }
+        for (uint32_t l = 4 * (k / 3); l < lanes && l < 4 * (k / 3) + 4; ++l) {
+          double* o = ranges + 6 * (size_t)(v0 + l);
+          fold_sum(o + k % 3, o + 3 + k % 3, xyz[k][l % 4], w_lo, w_hi);
+        }
+      }
+    }
+    if (!convex) continue;
+    for (uint32_t l = 0; l < lanes; ++l) {
+      double* o = ranges + 6 * (size_t)(v0 + l);
+      for (uint32_t a = 0; a < 3; ++a) {
+        const uint32_t k = 3 * (l / 4) + a;
+        if (lo[k][l % 4] < o[a]) o[a] = lo[k][l % 4];
+        if (hi[k][l % 4] > o[3 + a]) o[3 + a] = hi[k][l % 4];
       }
     }
   }
   return 0;
 }
+
+#else
+/* The same values one vertex at a time where there are no vector lanes
+ * (the WebAssembly 1.0 build: lanes would be scalarised into more code). */
+DMCW_EXPORT int dmcw_target_ranges(const float* features, const float* basis, const float* average, uint32_t V,
+                                   uint32_t T, uint32_t N, int convex, double w_lo, double w_hi, double* ranges,
+                                   float* scratch) {
+  (void)scratch;
+  if ((uint64_t)N * 4 > 0x3fffffffu || (uint64_t)T * 3 > 0x3fffffffu) return -1;
+  for (uint32_t v = 0; v < V; ++v) {
+    const float* f = features + (size_t)v * N;
+    double* o = ranges + 6 * (size_t)v;
+    float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    for (uint32_t r = 0; r < 3 * T; ++r) {
+      const float* b = basis + (size_t)r * N;
+      float x = average[r];
+      for (uint32_t j = 0; j < N; ++j) x = x + f[j] * b[j];
+      const uint32_t a = r % 3;
+      if (!convex) {
+        fold_sum(o + a, o + 3 + a, x, w_lo, w_hi);
+        continue;
+      }
+      if (x < lo[a]) lo[a] = x;
+      if (x > hi[a]) hi[a] = x;
+    }
+    if (!convex) continue;
+    for (uint32_t a = 0; a < 3; ++a) {
+      if (lo[a] < o[a]) o[a] = lo[a];
+      if (hi[a] > o[3 + a]) o[3 + a] = hi[a];
+    }
+  }
+  return 0;
+}
+#endif
 
 DMCW_EXPORT const char* dmcw_error_detail(void) { return g_detail ? g_detail : ""; }
 
