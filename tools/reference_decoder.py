@@ -247,6 +247,7 @@ class SymbolModel:
             self.cum.append(self.TOTAL)
         assert self.cum[0] == 0 and self.cum[16] == self.TOTAL
         self.seen = 0
+        self.nonzero = BitModel()
         self.top = [BitModel() for _ in range(16)]
 
     def start(self, s):
@@ -278,7 +279,7 @@ class IntContext:
 
 def centre(b):
     """Section 4.6: the centre of magnitude bucket b."""
-    return 0 if b < 4 else trunc_div(b, 2) - 2
+    return 0 if b < 6 else trunc_div(b, 2) - 3
 
 
 def count_class(x):
@@ -361,13 +362,13 @@ class RansDecoder:
 
     def decode_int(self, m, s):
         """Section 4.7: m a symbol model, s a sign bit model."""
-        t = self.decode_symbol(m)
-        if t == 0:
+        if self.decode_bit(m.nonzero) == 0:
             return 0
-        e = t - 1
+        t = self.decode_symbol(m)
+        e = t
         if t == 15:
             stat("4.7 escaped exponent")
-            e = 14 + self.decode_raw(4)
+            e = 15 + self.decode_raw(4)
             if e > 26:
                 raise DmcError("DMC_ERR_CORRUPT",
                                f"{self.name}: escaped exponent {e} above 26")

@@ -222,11 +222,12 @@ std::vector<uint8_t> patched(std::vector<uint8_t> s, size_t at, uint8_t value, b
 // what a decoder that clamps the exponent to 26 reads (spec 4.7 rejects the
 // stream at the exponent; this decoder reads on and rejects it after the
 // section), so the decoder stays in step and the field is the only defect.
-void put_escaped(RansEncoder& enc, SymbolModel& m, BitModel& sign, int32_t value, int field) {
+void put_escaped(RansEncoder& enc, SymbolModel& m, BitModel& sign, int32_t value, int exponent) {
   const uint32_t mag = magnitude(value);
   if (bit_length(mag) - 1 != kMaxExponent) die("put_escaped: %d is not of exponent 26", value);
+  enc.put_bit(m.nonzero, 1);
   enc.put_symbol(m, kEscapeToken);
-  enc.put_raw(uint32_t(field), 4);
+  enc.put_raw(uint32_t(exponent - kEscapeExponent), 4);
   enc.put_bit(sign, value < 0);
   const uint32_t rest = mag - (1u << kMaxExponent);
   enc.put_bit(m.top[kEscapeToken], int((rest >> (kMaxExponent - 1)) & 1));
@@ -240,7 +241,7 @@ void put_escaped(RansEncoder& enc, SymbolModel& m, BitModel& sign, int32_t value
 struct Tamper {
   int64_t escape_at = -1;  // index of the value (temporal), or vertex (residuals)
   uint32_t escape_component = 0;
-  int escape_field = 12;
+  int escape_field = 26;  // the exponent the escape claims
   bool extra_op = false;
 };
 
@@ -556,7 +557,7 @@ int main(int argc, char** argv) {
     put_temporal(e2, m2, x, 2, t);
     e1.finish(&a);
     e2.finish(&b);
-    if (a != b) die("put_escaped with field 12 differs from put_token_int");
+    if (a != b) die("put_escaped of exponent 26 differs from put_token_int");
   }
   for (int s = 0; s < kSectionCount; ++s)
     std::printf("section %d: S2 %zu bytes, S0 %zu bytes\n", s, vp.sec[s].size(), v0.sec[s].size());
@@ -1001,10 +1002,10 @@ int main(int argc, char** argv) {
     Parts p = vp;
     p.sec[kAverage] = average_section(0.001f, 2, avg, t);
     add("escape-average-exponent-26", join(p), "DMC_OK", "control: an escaped exponent of 26 (average)");
-    t.escape_field = 13;
+    t.escape_field = 27;
     p.sec[kAverage] = average_section(0.001f, 2, avg, t);
     add("escape-average-exponent-27", join(p), "DMC_ERR_CORRUPT", "2.x: an escaped exponent above 26 (average, 27)");
-    t.escape_field = 15;
+    t.escape_field = 29;
     p.sec[kAverage] = average_section(0.001f, 2, avg, t);
     add("escape-average-exponent-29", join(p), "DMC_ERR_CORRUPT", "2.x: an escaped exponent above 26 (average, 29)");
 
@@ -1012,11 +1013,11 @@ int main(int argc, char** argv) {
     std::vector<uint8_t> orders = ones_orders;
     orders[N - 1] = 2;
     b[N - 1] = avg;
-    t.escape_field = 12;
+    t.escape_field = 26;
     p = vp;
     p.sec[kBasis] = basis_section(steps, orders, b, t);
     add("escape-basis-exponent-26", join(p), "DMC_OK", "control: an escaped exponent of 26 (last basis vector)");
-    t.escape_field = 13;
+    t.escape_field = 27;
     p.sec[kBasis] = basis_section(steps, orders, b, t);
     add("escape-basis-exponent-27", join(p), "DMC_ERR_CORRUPT",
         "2.x: an escaped exponent above 26 (last basis vector, 27)");
@@ -1037,7 +1038,7 @@ int main(int argc, char** argv) {
     p = v0;
     p.sec[kResiduals] = residual_body(walk_s0, rp);
     add("escape-residual-exponent-26", join(p), "DMC_OK", "control: an escaped exponent of 26 (a gate residual)");
-    rp.tamper.escape_field = 13;
+    rp.tamper.escape_field = 27;
     p.sec[kResiduals] = residual_body(walk_s0, rp);
     add("escape-residual-exponent-27", join(p), "DMC_ERR_CORRUPT",
         "2.x: an escaped exponent above 26 (a gate residual, 27)");

@@ -36,6 +36,7 @@ constexpr uint32_t kCdfTotal = kRansTotal - kSymbols;
 struct SymbolModel {
   uint16_t cum[kSymbols + 1];
   uint16_t seen;
+  BitModel nonzero;
   BitModel top[kSymbols];
 
   SymbolModel() {

@@ -11,11 +11,12 @@
 
 namespace dmc {
 
-// Token of a signed value: 0 for zero, 1 + e for magnitudes in [2^e, 2^(e+1))
-// with e < 14, 15 for larger ones (then e - 14 in 4 raw bits). Magnitudes
-// stay below 2^27 as in 1.0.
+// A signed value: a binary zero flag (most residuals are zero, and a bit
+// decodes in a third of a symbol's time), then for a nonzero value its
+// token: e for magnitudes in [2^e, 2^(e+1)) with e < 15, 15 for larger ones
+// (then e - 15 in 4 raw bits). Magnitudes stay below 2^27 as in 1.0.
 constexpr int kEscapeToken = 15;
-constexpr int kEscapeExponent = 14;
+constexpr int kEscapeExponent = 15;
 constexpr int kMaxExponent = 26;
 
 // Mantissas of up to 26 bits as at most two raw reads of 16.
@@ -38,12 +39,10 @@ DMC_RANS_INLINE uint32_t get_wide_raw(RansDecoder& dec, int bits) {
 // |value| < 2^27.
 inline void put_token_int(RansEncoder& enc, SymbolModel& m, BitModel& sign, int32_t value) {
   const uint32_t mag = magnitude(value);
-  if (mag == 0) {
-    enc.put_symbol(m, 0);
-    return;
-  }
+  enc.put_bit(m.nonzero, mag != 0);
+  if (mag == 0) return;
   const int e = bit_length(mag) - 1;
-  enc.put_symbol(m, e < kEscapeExponent ? e + 1 : kEscapeToken);
+  enc.put_symbol(m, e < kEscapeExponent ? e : kEscapeToken);
   if (e >= kEscapeExponent) enc.put_raw(uint32_t(e - kEscapeExponent), 4);
   enc.put_bit(sign, value < 0);
   if (e == 0) return;
@@ -55,9 +54,9 @@ inline void put_token_int(RansEncoder& enc, SymbolModel& m, BitModel& sign, int3
 // Sets |bad| for an escaped exponent above kMaxExponent (the value is then
 // clamped so the caller's arithmetic stays defined).
 DMC_RANS_INLINE int32_t get_token_int(RansDecoder& dec, SymbolModel& m, BitModel& sign, bool& bad) {
+  if (!dec.bit(m.nonzero)) return 0;
   const int t = dec.symbol(m);
-  if (t == 0) return 0;
-  int e = t - 1;
+  int e = t;
   if (t == kEscapeToken) {
     e = kEscapeExponent + int(dec.raw(4));
     if (e > kMaxExponent) {
@@ -75,8 +74,8 @@ DMC_RANS_INLINE int32_t get_token_int(RansDecoder& dec, SymbolModel& m, BitModel
 }
 
 // The token a magnitude bucket (int_coder.h) expects: bucket b stands for
-// a mean magnitude near 2^(b/2 - 3), whose token is about b/2 - 2.
-inline int bucket_centre(int b) { return b < 4 ? 0 : b / 2 - 2; }
+// a mean magnitude near 2^(b/2 - 3), whose exponent is about b/2 - 3.
+inline int bucket_centre(int b) { return b < 6 ? 0 : b / 2 - 3; }
 
 // Classes of a non-negative count (the per-vertex component count): 0..3
 // exactly, then two classes per octave up to 191, and 15 for 192 and above
