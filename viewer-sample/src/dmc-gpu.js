@@ -483,10 +483,47 @@ const EMPTY = {
   ranges: new Int32Array(4 * MAX_RANGES), counts: new Int32Array(4), layout: new Int32Array([0, 1, 1, 0]),
   uniforms: new Float32Array(4),
 };
+// The uniforms of a draw without GPU data: nothing added to the vertex.
+const EMPTY_VALUES = {
+  dmcFeatures: EMPTY.features, dmcVectors: EMPTY.vectors, dmcVec: EMPTY.uniforms, dmcLayout: EMPTY.layout,
+  dmcRanges: EMPTY.ranges, dmcCounts: EMPTY.counts,
+};
 
 /** The material a derivative wraps (the argument itself when it is none). */
 export function unwrap(m) {
   return m && m.isDMCDerivative ? m.dmcSource : m;
+}
+
+// A Proxy that reads and writes |source| except for the keys of |own|: the
+// hooks (set: to the source, which they call), the id and listeners (the
+// renderer's bookkeeping of this derivative), and the version, which adds
+// the program variant of the last bind (a draw needing another variant than
+// the previous one makes three.js look its program up again). Its target is
+// an empty object of the source's class, so instanceof holds and the
+// source's non-configurable id does not bind the Proxy's answers.
+const FORWARDED = new Set(['onBeforeCompile', 'customProgramCacheKey', 'onBeforeRender', 'dispose']);
+function forwardingProxy(source, own) {
+  const has = (key) => Object.prototype.hasOwnProperty.call(own, key);
+  return new Proxy(Object.create(Object.getPrototypeOf(source)), {
+    get(_, key, receiver) {
+      if (key === 'version') return source.version * VARIANTS + own.variant;
+      return has(key) ? own[key] : Reflect.get(source, key, receiver);
+    },
+    set(_, key, value) {
+      if (key === '_listeners') { own[key] = value; return true; }
+      if (key === 'version') { source.version += 1; return true; }
+      if (!FORWARDED.has(key) && has(key)) return true;  // read-only here
+      return Reflect.set(source, key, value);
+    },
+    has(_, key) { return key in own || key in source; },
+    ownKeys() { return [...new Set([...Reflect.ownKeys(source), ...Reflect.ownKeys(own)])]; },
+    getOwnPropertyDescriptor(_, key) {
+      const desc = Reflect.getOwnPropertyDescriptor(has(key) ? own : source, key);
+      return desc && { ...desc, configurable: true };
+    },
+    defineProperty(_, key, desc) { return Reflect.defineProperty(source, key, desc); },
+    deleteProperty(_, key) { return Reflect.deleteProperty(source, key); },
+  });
 }
 
 // The derivative of |source| (one per source and kind, shared by every object).
@@ -495,10 +532,7 @@ function derive(source, kind) {
   const cache = DERIVED[kind];
   let d = cache.get(source);
   if (d) return d;
-  const uniforms = {
-    dmcFeatures: { value: EMPTY.features }, dmcVectors: { value: EMPTY.vectors }, dmcLayout: { value: EMPTY.layout },
-    dmcRanges: { value: EMPTY.ranges }, dmcCounts: { value: EMPTY.counts }, dmcVec: { value: EMPTY.uniforms },
-  };
+  const uniforms = Object.fromEntries(Object.entries(EMPTY_VALUES).map(([key, value]) => [key, { value }]));
   const own = {
     id: nextMaterialId++, isDMCDerivative: true, get dmcState() { return own; }, dmcSource: source, dmcUniforms: uniforms, _listeners: undefined,
     lastObject: null, lastGeometry: null, unpatchable: null, variant: 0,
@@ -518,31 +552,7 @@ function derive(source, kind) {
       source.dispose();
     },
   };
-  const forwardSet = new Set(['onBeforeCompile', 'customProgramCacheKey', 'onBeforeRender', 'dispose']);
-  const shell = Object.create(Object.getPrototypeOf(source));
-  d = new Proxy(shell, {
-    get(_, key, receiver) {
-      // A draw needing another variant than the last one changes the
-      // version, which makes three.js look its program up again.
-      if (key === 'version') return source.version * VARIANTS + own.variant;
-      return Object.prototype.hasOwnProperty.call(own, key) ? own[key] : Reflect.get(source, key, receiver);
-    },
-    set(_, key, value) {
-      if (key === '_listeners') { own[key] = value; return true; }
-      if (key === 'version') { source.version += 1; return true; }
-      if (!forwardSet.has(key) && Object.prototype.hasOwnProperty.call(own, key)) return true;  // read-only here
-      return Reflect.set(source, key, value);
-    },
-    has(_, key) { return key in own || key in source; },
-    ownKeys() { return [...new Set([...Reflect.ownKeys(source), ...Reflect.ownKeys(own)])]; },
-    getOwnPropertyDescriptor(_, key) {
-      const holder = Object.prototype.hasOwnProperty.call(own, key) ? own : source;
-      const desc = Reflect.getOwnPropertyDescriptor(holder, key);
-      return desc && { ...desc, configurable: true };
-    },
-    defineProperty(_, key, desc) { return Reflect.defineProperty(source, key, desc); },
-    deleteProperty(_, key) { return Reflect.deleteProperty(source, key); },
-  });
+  d = forwardingProxy(source, own);
   source.addEventListener('dispose', function gone() {
     source.removeEventListener('dispose', gone);
     cache.delete(source);
@@ -553,10 +563,10 @@ function derive(source, kind) {
 }
 
 // Before a draw of |object| with derivative |d|: its uniforms on the
-// object's textures, and a new id when the object changed (three.js then
-// uploads them; it skips uniform uploads while the material id repeats).
+// object's data, and a new id when the object changed (three.js then uploads
+// them; it skips uniform uploads while the material id repeats).
 function bind(d, object, geometry, renderer) {
-  const u = d.dmcUniforms, own = d.dmcState;
+  const own = d.dmcState;
   let g = gpuGeometry(geometry);
   if (g && own.unpatchable) {
     fallBack(geometry, GEOMETRIES.get(geometry), 'material ' + (d.name || d.type) + ': ' + own.unpatchable);
@@ -564,33 +574,33 @@ function bind(d, object, geometry, renderer) {
   }
   if (g) {
     if (!ATTACHED.has(object)) attach(object);  // a mesh built from our geometry and material by hand
-    const s = stateFor(object, g);
-    update(object, s);
-    // The uniform array only carries one row, and only while the vectors fit.
-    const uniform = s.instances === 1 && s.compactVectors <= uniformCapacity(renderer);
-    s.layout[0] = g.K;
-    s.layout[1] = s.width;
-    s.layout[2] = s.rows;
-    own.variant = (uniform ? VARIANT_UNIFORMS : 0) | (s.instances > 1 ? VARIANT_INSTANCED : 0) | (g.normal.length ? VARIANT_NORMALS : 0);
-    u.dmcFeatures.value = g.texture;
-    u.dmcVectors.value = uniform ? EMPTY.vectors : s.texture;
-    u.dmcVec.value = uniform ? s.compact.subarray(0, 4 * s.compactVectors) : EMPTY.uniforms;
-    u.dmcLayout.value = s.layout;
-    u.dmcRanges.value = uniform ? s.uniformRanges : s.textureRanges;
-    u.dmcCounts.value = s.counts;
+    bindObject(d, object, g, renderer);
   } else {
-    u.dmcFeatures.value = EMPTY.features;
-    u.dmcVectors.value = EMPTY.vectors;
-    u.dmcVec.value = EMPTY.uniforms;
-    u.dmcLayout.value = EMPTY.layout;
-    u.dmcRanges.value = EMPTY.ranges;
-    u.dmcCounts.value = EMPTY.counts;
+    for (const [key, value] of Object.entries(EMPTY_VALUES)) d.dmcUniforms[key].value = value;
   }
   if (object !== own.lastObject || geometry !== own.lastGeometry) {
     own.id = nextMaterialId++;
     own.lastObject = object;
     own.lastGeometry = geometry;
   }
+}
+
+// The uniforms of a draw of |object| over GPU data |g|, and its variant.
+function bindObject(d, object, g, renderer) {
+  const u = d.dmcUniforms, s = stateFor(object, g);
+  update(object, s);
+  // The uniform array only carries one row, and only while the vectors fit.
+  const uniform = s.instances === 1 && s.compactVectors <= uniformCapacity(renderer);
+  s.layout[0] = g.K;
+  s.layout[1] = s.width;
+  s.layout[2] = s.rows;
+  d.dmcState.variant = (uniform ? VARIANT_UNIFORMS : 0) | (s.instances > 1 ? VARIANT_INSTANCED : 0) | (g.normal.length ? VARIANT_NORMALS : 0);
+  u.dmcFeatures.value = g.texture;
+  u.dmcVectors.value = uniform ? EMPTY.vectors : s.texture;
+  u.dmcVec.value = uniform ? s.compact.subarray(0, 4 * s.compactVectors) : EMPTY.uniforms;
+  u.dmcLayout.value = s.layout;
+  u.dmcRanges.value = uniform ? s.uniformRanges : s.textureRanges;
+  u.dmcCounts.value = s.counts;
 }
 
 // three.js's own shadow materials, one per material the mesh has (three.js
@@ -609,18 +619,22 @@ function wrapMaterial(m) {
   return Array.isArray(m) ? m.map((x) => derive(unwrap(x), 'main')) : derive(unwrap(m), 'main');
 }
 
-/**
- * Makes |object| (a Mesh, SkinnedMesh or InstancedMesh whose geometry has
- * GPU data) render through the reconstruction: its material, shadow
- * materials, onBeforeShadow, clone and getVertexPosition become the GPU
- * path's, and whatever the application assigns to them later is wrapped in
- * turn; a material drawn in its place (scene.overrideMaterial) moves the
- * geometry to the CPU path. Idempotent.
- */
-export function attach(object) {
-  if (ATTACHED.has(object)) return;
-  ATTACHED.add(object);
-  let material = Array.isArray(object.material) ? object.material.map(unwrap) : unwrap(object.material);
+// An accessor for object[key] that keeps what the application assigns and
+// returns |ours|, which calls it.
+function hookProperty(object, key, ours) {
+  let theirs = Object.prototype.hasOwnProperty.call(object, key) ? object[key] : null;
+  const hook = function (...args) {
+    ours.apply(this, args);
+    if (theirs) theirs.apply(this, args);
+  };
+  Object.defineProperty(object, key, { configurable: true, enumerable: false, get() { return hook; }, set(f) { theirs = f; } });
+}
+
+// object.material, customDepthMaterial and customDistanceMaterial return
+// derivatives of what they hold (assignments included).
+function wrapMaterials(object) {
+  const sources = (m) => (Array.isArray(m) ? m.map(unwrap) : unwrap(m));
+  let material = sources(object.material);
   let wrapped = wrapMaterial(material), wrappedFor = material;
   Object.defineProperty(object, 'material', {
     configurable: true, enumerable: true,
@@ -628,53 +642,72 @@ export function attach(object) {
       if (wrappedFor !== material) { wrapped = wrapMaterial(material); wrappedFor = material; }
       return wrapped;
     },
-    set(m) { material = Array.isArray(m) ? m.map(unwrap) : unwrap(m); },
+    set(m) { material = sources(m); },
   });
-  const first = (m) => (Array.isArray(m) ? m[0] : m);
+  const first = () => (Array.isArray(material) ? material[0] : material);
   for (const [key, kind] of [['customDepthMaterial', 'depth'], ['customDistanceMaterial', 'distance']]) {
     let custom = unwrap(object[key]);
     Object.defineProperty(object, key, {
       configurable: true, enumerable: true,
-      get() { return derive(custom || defaultShadowMaterial(kind, first(material)), kind); },
+      get() { return derive(custom || defaultShadowMaterial(kind, first()), kind); },
       set(m) { custom = unwrap(m); },
     });
   }
-  let userShadowHook = Object.prototype.hasOwnProperty.call(object, 'onBeforeShadow') ? object.onBeforeShadow : null;
-  const shadowHook = function (renderer, obj, camera, shadowCamera, geometry, depthMaterial, group) {
-    if (depthMaterial && depthMaterial.isDMCDerivative) bind(depthMaterial, obj, geometry, renderer);
-    if (userShadowHook) userShadowHook.call(this, renderer, obj, camera, shadowCamera, geometry, depthMaterial, group);
-  };
-  Object.defineProperty(object, 'onBeforeShadow', {
-    configurable: true, enumerable: false, get() { return shadowHook; }, set(f) { userShadowHook = f; },
-  });
-  // A material drawn in place of the mesh's own (scene.overrideMaterial: a
-  // depth, normal or outline pass) is shared by every object, so it cannot
-  // carry this one's vectors: the geometry goes to the CPU path, before
-  // this draw picks its program.
-  let userRenderHook = Object.prototype.hasOwnProperty.call(object, 'onBeforeRender') ? object.onBeforeRender : null;
-  const renderHook = function (renderer, scene, camera, geometry, drawn, group) {
-    const g = gpuGeometry(geometry);
-    if (g && drawn && !drawn.isDMCDerivative)
-      fallBack(geometry, g, (drawn.name || drawn.type) + ' drawn in place of the mesh\'s material (scene.overrideMaterial)');
-    if (userRenderHook) userRenderHook.call(this, renderer, scene, camera, geometry, drawn, group);
-  };
-  Object.defineProperty(object, 'onBeforeRender', {
-    configurable: true, enumerable: false, get() { return renderHook; }, set(f) { userRenderHook = f; },
-  });
+}
+
+// Shadow passes run no material hook: the object's binds the depth material.
+function shadowHook(renderer, object, camera, shadowCamera, geometry, depthMaterial) {
+  if (depthMaterial && depthMaterial.isDMCDerivative) bind(depthMaterial, object, geometry, renderer);
+}
+
+// A material drawn in place of the mesh's own (scene.overrideMaterial: a
+// depth, normal or outline pass) is shared by every object, so it cannot
+// carry this one's vectors: the geometry goes to the CPU path, before this
+// draw picks its program.
+function renderHook(renderer, scene, camera, geometry, drawn) {
+  const g = gpuGeometry(geometry);
+  if (g && drawn && !drawn.isDMCDerivative)
+    fallBack(geometry, g, (drawn.name || drawn.type) + ' drawn in place of the mesh\'s material (scene.overrideMaterial)');
+}
+
+// Clones attached in turn; getVertexPosition (raycasts, skinned bounds) with
+// the displacement the shader gives, before skinning.
+function addMethods(object) {
   const proto = Object.getPrototypeOf(object);
-  object.clone = function (recursive) {
-    const copy = proto.clone.call(this, recursive);
-    attach(copy);
-    return copy;
-  };
-  object.getVertexPosition = function (index, target) {
-    const g = gpuGeometry(this.geometry);
-    if (!g) return proto.getVertexPosition.call(this, index, target);
-    target.fromBufferAttribute(this.geometry.attributes.position, index);
-    addDisplacement(this, g, index, target);
-    if (this.isSkinnedMesh) this.applyBoneTransform(index, target);
-    return target;
-  };
+  Object.defineProperty(object, 'clone', {
+    configurable: true, writable: true, value(recursive) {
+      const copy = proto.clone.call(this, recursive);
+      attach(copy);
+      return copy;
+    },
+  });
+  Object.defineProperty(object, 'getVertexPosition', {
+    configurable: true, writable: true, value(index, target) {
+      const g = gpuGeometry(this.geometry);
+      if (!g) return proto.getVertexPosition.call(this, index, target);
+      target.fromBufferAttribute(this.geometry.attributes.position, index);
+      addDisplacement(this, g, index, target);
+      if (this.isSkinnedMesh) this.applyBoneTransform(index, target);
+      return target;
+    },
+  });
+}
+
+/**
+ * Makes |object| (a Mesh, SkinnedMesh or InstancedMesh whose geometry has
+ * GPU data) render through the reconstruction: its material, shadow
+ * materials, onBeforeShadow, onBeforeRender, clone and getVertexPosition
+ * become the GPU path's, and whatever the application assigns to them later
+ * is wrapped in turn; a material drawn in its place (scene.overrideMaterial)
+ * moves the geometry to the CPU path. Idempotent.
+ */
+export function attach(object) {
+  if (ATTACHED.has(object)) return;
+  ATTACHED.add(object);
+  wrapMaterials(object);
+  hookProperty(object, 'onBeforeShadow', shadowHook);
+  hookProperty(object, 'onBeforeRender', renderHook);
+  addMethods(object);
 }
 
 /** The feature texture of |object|'s geometry and its vector texture, or null (for accounting and tests). */
