@@ -7,9 +7,11 @@
 // playing. Each figure is the median over --runs runs, the three loads
 // interleaved in every run.
 //
-// Usage: node bench/gpu-bench.mjs [--runs N] [--frames N] [--scale FILE.dmc.glb] [NAME ...]
+// Usage: [DMC=/path/to/dmc] node bench/gpu-bench.mjs [--runs N] [--frames N] [--scale FILE.dmc.glb]
+//   [--out NAME] [--scale-only | NAME ...]
 // (default: every sample, set and real-world file of the test inputs, made
-// by tests/make-inputs.mjs; results in bench/out/gpu.json and gpu.md)
+// by tests/make-inputs.mjs with $DMC; results in bench/out/NAME.json and
+// NAME.md, default gpu)
 import { mkdirSync, rmSync, symlinkSync, writeFileSync } from 'node:fs';
 import { loadavg } from 'node:os';
 import { dirname, relative, resolve } from 'node:path';
@@ -22,7 +24,7 @@ const HERE = dirname(fileURLToPath(import.meta.url));
 const ROOT = resolve(HERE, '..');
 const argv = process.argv.slice(2);
 const opt = (f) => { const i = argv.indexOf(f); if (i < 0) return null; const v = argv[i + 1]; argv.splice(i, 2); return v; };
-const runs = Number(opt('--runs') || 5), frames = Number(opt('--frames') || 30), scale = opt('--scale');
+const runs = Number(opt('--runs') || 5), frames = Number(opt('--frames') || 30), scale = opt('--scale'), outName = opt('--out') || 'gpu';
 
 const manifest = makeInputs({ log: () => {} });
 // The shipped files (samples/, ../shared/data, its realworld/) as dmc
@@ -32,6 +34,7 @@ const shipped = (c) => c.args.length === 0 && !c.derive && !c.reuse && !c.instan
   (c.dataset || c.realworld || dirname(resolve(c.source)) === SAMPLES);
 let cases = manifest.cases.filter(shipped);
 if (argv.length) cases = manifest.cases.filter((c) => argv.includes(c.name));
+if (scale && argv.includes('--scale-only')) cases = [];
 const entries = cases.map((c) => ({ name: c.name, kind: c.dataset ? 'shipped set' : c.realworld ? 'real-world' : 'sample', clip: c.clip,
   dmc: relative(ROOT, c.compressed), plain: relative(ROOT, c.decoded) }));
 if (scale) {
@@ -77,7 +80,7 @@ try {
       row[mode] = {
         decodeMs: median(list.map((r) => r.decodeMs)), loadMs: median(list.map((r) => r.loadMs)),
         firstFrameMs: median(list.map((r) => r.firstFrameMs)), frameMs: median(list.map((r) => r.frameMs)),
-        morphBytes: mode === 'gpu' ? bytes.features + bytes.vectors + bytes.morph : bytes.morph, bytes, worker: list[0].worker,
+        morphBytes: mode === 'gpu' ? bytes.features + bytes.vectors + bytes.morph : bytes.morph, bytes, worker: list[0].worker, heapBytes: list[0].heapBytes,
         gpuPrimitives: list[0].gpuPrimitives, meshes: list[0].meshes, fallbacks: list[0].fallbacks, glError: list[0].glError,
       };
     }
@@ -105,6 +108,6 @@ for (const r of results.files) {
     `${fmtMs(p.frameMs)} / ${fmtMs(c.frameMs)} / ${fmtMs(g.frameMs)} |`);
 }
 mkdirSync(resolve(HERE, 'out'), { recursive: true });
-writeFileSync(resolve(HERE, 'out/gpu.json'), JSON.stringify(results, null, 1));
-writeFileSync(resolve(HERE, 'out/gpu.md'), lines.join('\n') + '\n');
+writeFileSync(resolve(HERE, `out/${outName}.json`), JSON.stringify(results, null, 1));
+writeFileSync(resolve(HERE, `out/${outName}.md`), lines.join('\n') + '\n');
 console.log('\n' + lines.join('\n'));

@@ -385,12 +385,14 @@ export async function comparePaths(url, { clip, types = ['MeshBasicMaterial'], u
 export async function measure(url, reconstruct, { frames = 30, clip } = {}) {
   getRenderer();
   const entry = await load(url, reconstruct, { clip });
+  // Chromium's (non-standard) heap figure: the decoded targets and three.js's texture buffer live there.
+  const heapBytes = performance.memory ? performance.memory.usedJSHeapSize : null;
   const mark = allocationMark();
   const objects = [...morphMeshes(entry).values()];
   const first = frameTimes(entry, { frames: 1 })[0];
   const bytes = textureBytes(mark, objects);
   const times = frameTimes(entry, { frames });
-  const out = { loadMs: entry.loadMs, decodeMs: entry.decodeMs, worker: entry.workers, firstFrameMs: first, frameMs: times[times.length >> 1],
+  const out = { loadMs: entry.loadMs, decodeMs: entry.decodeMs, worker: entry.workers, firstFrameMs: first, frameMs: times[times.length >> 1], heapBytes,
     bytes, gpuPrimitives: objects.filter((o) => gpuGeometry(o.geometry)).length, meshes: objects.length,
     fallbacks: entry.plugin ? entry.plugin.fallbacks : [] };
   dispose(entry);
