@@ -236,14 +236,14 @@ export class DMCMeshMorphCompression {
   async _decodeTargets(geometry, ext, streams, chunksOf, { meshIndex, primIndex, V, T, triangles, base, range, names }) {
     const decoded = await Promise.all(streams.map(async ([name, semantic]) => {
       const chunks = chunksOf[name];
-      const data = new Float32Array(T * V * 3);
-      const stat = this._stat(meshIndex, primIndex, semantic, V, triangles, T, chunks, data.byteLength);
+      const stat = this._stat(meshIndex, primIndex, semantic, V, triangles, T, chunks, T * V * 12);
       const t0 = performance.now();
-      for (const { stream, first } of chunks) {
-        const part = await this.decoder.decodeAsync(stream, triangles, base, (t, w, st) => {
-          stat.decodeMs += t; stat.worker = w; stat.stages = stat.stages || st;
-        });
-        data.set(part, first * V * 3);
+      const onTime = (t, w, st) => { stat.decodeMs += t; stat.worker = w; stat.stages = stat.stages || st; };
+      // One stream: its output is the array (a copy would hold the targets twice).
+      let data = chunks.length === 1 ? await this.decoder.decodeAsync(chunks[0].stream, triangles, base, onTime) : null;
+      if (!data) {
+        data = new Float32Array(T * V * 3);
+        for (const { stream, first } of chunks) data.set(await this.decoder.decodeAsync(stream, triangles, base, onTime), first * V * 3);
       }
       stat.wallMs = performance.now() - t0;
       this.stats.push(stat);
