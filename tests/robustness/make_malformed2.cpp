@@ -216,12 +216,13 @@ std::vector<uint8_t> patched(std::vector<uint8_t> s, size_t at, uint8_t value, b
 // The 2.x entropy layer, written with the library's coder.
 
 // A value of magnitude in [2^26, 2^27) written as put_token_int writes it
-// (token 15, the exponent field e - 14 = 12 in 4 raw bits, sign, first
-// mantissa bit, 25 raw bits) but with exponent field |field|: 12 is the
-// valid one; 13 and above say an exponent above 26, the rest then being
-// what a decoder that clamps the exponent to 26 reads (spec 4.7 rejects the
-// stream at the exponent; this decoder reads on and rejects it after the
-// section), so the decoder stays in step and the field is the only defect.
+// (the nonzero flag, token 15, the exponent field e - 15 = 11 in 4 raw
+// bits, sign, first mantissa bit, 25 raw bits) but claiming exponent
+// |exponent|: 26 is the valid one; 27 and above (fields 12 to 15) are above
+// the largest, the rest then being what a decoder that clamps the exponent
+// to 26 reads (spec 4.7 rejects the stream at the exponent; this decoder
+// reads on and rejects it after the section), so the decoder stays in step
+// and the exponent field is the only defect.
 void put_escaped(RansEncoder& enc, SymbolModel& m, BitModel& sign, int32_t value, int exponent) {
   const uint32_t mag = magnitude(value);
   if (bit_length(mag) - 1 != kMaxExponent) die("put_escaped: %d is not of exponent 26", value);
