@@ -10,9 +10,12 @@ For every shipped dataset and each of the paper's three KG errors E:
      0.7 x the paper's residuals_gain_pct;
   4. Table 1: whole-file bpfv of the --error run (everything in the GLB:
      JSON, Draco base, dmc streams) against 1.10 x the paper's K_e/S2 rate,
-     and the KG error reported by `dmc compare`.
+     and the KG error reported by `dmc compare`;
+  5. Table 1, codec bytes: the dmc streams plus the Draco buffer (`dmc info`
+     file_sections), the paper's own measure (it has no glTF container),
+     against 0.85 x the paper's K_e/S2 rate, the whole-file bpfv beside.
 
-usage: bench/paper_tables.py [--dmc PATH] [--data DIR] [--out DIR] [--quick]
+usage: bench/paper_tables.py [--dmc PATH] [--data DIR] [--out DIR] [--quick | --table1]
 Writes paper-tables.md and paper-tables.json to --out (default out/bench).
 This is a benchmark, not a test: it takes several minutes.
 """
@@ -57,6 +60,7 @@ def main():
     ap.add_argument("--reference", default=os.path.join(ROOT, "../shared/reference"))
     ap.add_argument("--out", default=os.path.join(ROOT, "out/bench"))
     ap.add_argument("--quick", action="store_true", help="s0 and s2/entropy only")
+    ap.add_argument("--table1", action="store_true", help="Table 1 only (no strategy/cost combinations)")
     a = ap.parse_args()
     if not os.path.isdir(a.data):
         sys.exit(f"{a.data} not found: the standard datasets are needed")
@@ -79,6 +83,15 @@ def main():
                    "draco_bytes": p["draco_bytes"], "stream_bytes": p["stream_bytes"],
                    "paper_t1": float(r1["Ke_S2"]), "paper_t1_s0": float(r1["S0"]), "combos": {}}
             vf = c["vertices"] * c["frames"]
+            fs = json.loads(run([a.dmc, "info", out, "--json"]))["file_sections"]
+            row["codec_bytes"] = fs["dmc"] + fs["draco"]
+            row["codec_bpfv"] = 8 * row["codec_bytes"] / vf
+            if a.table1:
+                results.append(row)
+                print(f"{row['dataset']:13s} E={err:<6} N={n:3d} k={k:5.2f} KG={row['kg_error_pct']:.4f} "
+                      f"codec bpfv={row['codec_bpfv']:.3f} ratio={row['codec_bpfv'] / row['paper_t1']:.3f} "
+                      f"file bpfv={row['bpfv']:.3f}", flush=True)
+                continue
             for s, cost in combos:
                 jj, cc = encode(a.dmc, src, out, ["--bits", str(k), "--basis", str(n), "--strategy", s, "--cost", cost])
                 pp = jj["primitives"][0]
@@ -97,7 +110,18 @@ def main():
                   f"gain={row['gain_pct']:.1f}% (need {0.7 * row['paper_gain_pct']:.1f}%)", flush=True)
     json.dump(results, open(os.path.join(a.out, "paper-tables.json"), "w"), indent=1)
     with open(os.path.join(a.out, "paper-tables.md"), "w") as f:
-        f.write("## Table 2: feature-vector data (flags + residuals), Mbit, at the N and k of the s2/entropy run\n\n")
+        f.write("## Table 1, codec bytes (dmc streams + Draco buffer), `dmc encode --error E`\n\n")
+        f.write("| set | E % | KG % (dmc compare) | N | k | codec bytes | codec bpfv | paper Ke/S2 | ratio | <= 0.85 | file bpfv |\n")
+        f.write("|---|---|---|---|---|---|---|---|---|---|---|\n")
+        for r in results:
+            ratio = r["codec_bpfv"] / r["paper_t1"]
+            f.write(f"| {r['dataset']} | {r['E']} | {r['kg_error_pct']:.4f} | {r['N']} | {r['k']:.2f} | {r['codec_bytes']} | "
+                    f"{r['codec_bpfv']:.3f} | {r['paper_t1']:.3f} | {ratio:.3f} | "
+                    f"{'yes' if ratio <= 0.85 and r['kg_error_pct'] <= r['E'] else 'NO'} | {r['bpfv']:.3f} |\n")
+        if a.table1:
+            print("wrote", os.path.join(a.out, "paper-tables.md"))
+            return
+        f.write("\n## Table 2: feature-vector data (flags + residuals), Mbit, at the N and k of the s2/entropy run\n\n")
         f.write("| set | E % | N | k | " + " | ".join(f"{s}/{c}" for s, c in combos) +
                 " | paper S0 | paper Ke/S2 | gain s2/entropy vs s0 | 0.7 x paper gain | ok |\n")
         f.write("|" + "---|" * (8 + len(combos)) + "\n")

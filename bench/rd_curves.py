@@ -8,9 +8,13 @@ gltfpack with meshopt compression at several position precisions
 animation), both measured by `dmc compare` (world space, vertices matched
 by trajectory), and gltfpack's output also after `brotli -q 11`. For every
 dmc point the smallest gltfpack file with equal or lower KG error is found,
-and the ratio of sizes reported (the goal: at most 1/5).
+and the ratio of sizes reported (the goal: at most 1/5). Each dmc point
+also gets its codec bytes (dmc streams + Draco buffer, from `dmc info`),
+the paper's measure; `--before OLD_DMC` adds an older build's curves (whole
+file and codec bytes) to every plot, to show what a change moved.
 
-usage: bench/rd_curves.py [--out DIR]   (writes rd-curves.md, rd-curves.json and rd-<set>.png)
+usage: bench/rd_curves.py [--out DIR] [--before OLD_DMC]
+       (writes rd-curves.md, rd-curves.json and rd-<set>.png)
 Needs: the dmc build, npm packages in viewer-sample/ (gltfpack), brotli, python3-matplotlib.
 """
 import argparse, json, os, shutil, subprocess, sys, tempfile
@@ -32,6 +36,26 @@ def compare(dmc, orig, cand):
     return json.loads(run([dmc, "compare", orig, cand, "--json"]))
 
 
+def codec_bytes(dmc, path):
+    fs = json.loads(run([dmc, "info", path, "--json"]))["file_sections"]
+    return fs["dmc"] + fs["draco"]
+
+
+def dmc_curve(dmc, src, errors, tmp, name, label):
+    pts = []
+    for e in errors:
+        out = os.path.join(tmp, "d.glb")
+        run([dmc, "encode", src, "-o", out, "--error", str(e), "-q"])
+        c = compare(dmc, src, out)
+        vf = c["vertices"] * c["frames"]
+        codec = codec_bytes(dmc, out)
+        pts.append({"target": e, "kg": c["kg_error_pct"], "bytes": c["bytes"], "bpfv": c["bpfv"],
+                    "codec_bytes": codec, "codec_bpfv": 8 * codec / vf})
+        print(f"{name} {label} E={e}: KG {c['kg_error_pct']:.4f}% {c['bytes']} bytes {c['bpfv']:.3f} bpfv, "
+              f"codec {codec} bytes", flush=True)
+    return pts
+
+
 def paper_points(reference, dataset):
     pts = []
     for line in open(os.path.join(reference, "paper-table1.tsv")):
@@ -50,6 +74,7 @@ def main():
     ap.add_argument("--reference", default=os.path.join(ROOT, "../shared/reference"))
     ap.add_argument("--out", default=os.path.join(ROOT, "out/bench"))
     ap.add_argument("--gltfpack", default=os.path.join(ROOT, "viewer-sample/node_modules/.bin/gltfpack"))
+    ap.add_argument("--before", help="an older dmc build whose curves are drawn beside")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     if not shutil.which("brotli"):
@@ -62,18 +87,15 @@ def main():
                 print("skip", name, "(not present)")
                 continue
             errors = sorted(set(DMC_ERRORS + [e for e, _ in paper_points(a.reference, paper_name)]), reverse=True)
-            dmc_pts, gp_pts = [], []
-            for e in errors:
-                out = os.path.join(tmp, "d.glb")
-                run([a.dmc, "encode", src, "-o", out, "--error", str(e), "-q"])
-                c = compare(a.dmc, src, out)
-                dmc_pts.append({"target": e, "kg": c["kg_error_pct"], "bytes": c["bytes"], "bpfv": c["bpfv"]})
-                vf = c["vertices"] * c["frames"]
-                print(f"{name} dmc E={e}: KG {c['kg_error_pct']:.4f}% {c['bytes']} bytes {c['bpfv']:.3f} bpfv", flush=True)
+            gp_pts = []
+            dmc_pts = dmc_curve(a.dmc, src, errors, tmp, name, "dmc")
+            before = dmc_curve(a.before, src, errors, tmp, name, "before") if a.before else []
+            vf = None
             for b in GLTFPACK_BITS:
                 out = os.path.join(tmp, "g.glb")
                 run([a.gltfpack, "-i", src, "-o", out, "-cc", "-af", "0", "-vp", str(b)])
                 c = compare(a.dmc, src, out)
+                vf = c["vertices"] * c["frames"]
                 br = out + ".br"
                 run(["brotli", "-q", "11", "-f", "-o", br, out])
                 nb = os.path.getsize(br)
@@ -89,37 +111,49 @@ def main():
                     p["gltfpack_brotli_bytes"] = best["brotli_bytes"]
                     p["gltfpack_bytes"] = min(g["bytes"] for g in ok)
                     p["ratio_vs_brotli"] = p["bytes"] / best["brotli_bytes"]
-            results[name] = {"dmc": dmc_pts, "gltfpack": gp_pts, "paper": paper_points(a.reference, paper_name)}
+            results[name] = {"dmc": dmc_pts, "before": before, "gltfpack": gp_pts,
+                             "paper": paper_points(a.reference, paper_name)}
     json.dump(results, open(os.path.join(a.out, "rd-curves.json"), "w"), indent=1)
     with open(os.path.join(a.out, "rd-curves.md"), "w") as f:
-        f.write("| set | dmc target E % | dmc KG % | dmc bytes | dmc bpfv | gltfpack -vp (KG <= dmc) | its KG % | gltfpack bytes | +brotli bytes | dmc / (gltfpack+brotli) | <= 1/5 |\n")
-        f.write("|---|---|---|---|---|---|---|---|---|---|---|\n")
+        f.write("| set | dmc target E % | dmc KG % | dmc bytes | dmc bpfv | codec bytes | before: codec bytes | gltfpack -vp (KG <= dmc) | its KG % | gltfpack bytes | +brotli bytes | dmc / (gltfpack+brotli) | <= 1/5 |\n")
+        f.write("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
         for name, r in results.items():
-            for p in r["dmc"]:
+            for i, p in enumerate(r["dmc"]):
+                old = str(r["before"][i]["codec_bytes"]) if r["before"] else ""
+                head = f"| {name} | {p['target']} | {p['kg']:.4f} | {p['bytes']} | {p['bpfv']:.3f} | {p['codec_bytes']} | {old} "
                 if "ratio_vs_brotli" in p:
-                    f.write(f"| {name} | {p['target']} | {p['kg']:.4f} | {p['bytes']} | {p['bpfv']:.3f} | {p['gltfpack_bits']} | "
+                    f.write(head + f"| {p['gltfpack_bits']} | "
                             f"{p['gltfpack_kg']:.4f} | {p['gltfpack_bytes']} | {p['gltfpack_brotli_bytes']} | "
                             f"{p['ratio_vs_brotli']:.3f} | {'yes' if p['ratio_vs_brotli'] <= 0.2 else 'NO'} |\n")
                 else:
-                    f.write(f"| {name} | {p['target']} | {p['kg']:.4f} | {p['bytes']} | {p['bpfv']:.3f} | none reaches it | | | | | |\n")
+                    f.write(head + "| none reaches it | | | | | |\n")
     try:
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
         for name, r in results.items():
             fig, ax = plt.subplots(figsize=(6.4, 4.4))
-            ax.plot([p["kg"] for p in r["dmc"]], [p["bpfv"] for p in r["dmc"]], "o-", label="dmc (whole GLB)")
+            ax.plot([p["kg"] for p in r["dmc"]], [p["bpfv"] for p in r["dmc"]], "o-", color="C0", label="dmc (whole GLB)")
+            ax.plot([p["kg"] for p in r["dmc"]], [p["codec_bpfv"] for p in r["dmc"]], "o-", color="C3",
+                    label="dmc codec bytes (streams + Draco)")
+            if r["before"]:
+                ax.plot([p["kg"] for p in r["before"]], [p["bpfv"] for p in r["before"]], "o:", color="C0", alpha=0.5,
+                        label="before (whole GLB)")
+                ax.plot([p["kg"] for p in r["before"]], [p["codec_bpfv"] for p in r["before"]], "o:", color="C3",
+                        alpha=0.5, label="before (codec bytes)")
             ax.plot([g["kg"] for g in r["gltfpack"]], [g["bpfv"] for g in r["gltfpack"]], "s--", label="gltfpack -cc")
             ax.plot([g["kg"] for g in r["gltfpack"]], [g["brotli_bpfv"] for g in r["gltfpack"]], "^--",
                     label="gltfpack -cc + brotli -q 11")
             ax.plot([e for e, _ in r["paper"]], [b for _, b in r["paper"]], "k*", markersize=11, label="Vasa 2011, K_e/S2")
+            ax.plot([e for e, _ in r["paper"]], [0.85 * b for _, b in r["paper"]], "k_", markersize=14, mew=2,
+                    label="0.85 x Vasa 2011")
             ax.set_xscale("log")
             ax.set_yscale("log")
             ax.set_xlabel("KG error (%)")
             ax.set_ylabel("rate (bits per frame and vertex)")
             ax.set_title(f"{name}: rate-distortion")
             ax.grid(True, which="both", alpha=0.3)
-            ax.legend()
+            ax.legend(fontsize=7)
             fig.tight_layout()
             fig.savefig(os.path.join(a.out, f"rd-{name}.png"), dpi=110)
             plt.close(fig)

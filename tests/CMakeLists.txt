@@ -15,6 +15,7 @@ add_executable(dmc_tests
   unit/file_options_test.cpp
   unit/reconstruct_test.cpp
   unit/whole_file_test.cpp
+  unit/base_offset_test.cpp
   unit/compare_test.cpp)
 target_include_directories(dmc_tests PRIVATE ${CMAKE_SOURCE_DIR}/libdmc/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dmc_tests PRIVATE dmc_gltf GTest::gtest_main)

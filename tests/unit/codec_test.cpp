@@ -2,6 +2,9 @@
 // the encoder's own figure), every strategy and cost decodes, determinism.
 #include <gtest/gtest.h>
 
+#include <cctype>
+#include <string>
+
 #include <cmath>
 #include <cstring>
 
@@ -53,7 +56,7 @@ double independent_kg(const MorphPrimitive& m, const std::vector<float>& decoded
       .kg_pct();
 }
 
-class SampleRoundTrip : public ::testing::TestWithParam<std::tuple<const char*, double>> {};
+class SampleRoundTrip : public ::testing::TestWithParam<std::tuple<std::string, double>> {};
 
 TEST_P(SampleRoundTrip, MeetsRequestedError) {
   auto [name, target] = GetParam();
@@ -74,9 +77,18 @@ TEST_P(SampleRoundTrip, MeetsRequestedError) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Samples, SampleRoundTrip,
-                         ::testing::Combine(::testing::Values("wave-sheet.glb", "bending-tube.glb",
-                                                              "blob-moon.glb"),
-                                            ::testing::Values(0.5, 0.05, 0.005)));
+                         ::testing::Combine(::testing::Values(std::string("wave-sheet.glb"),
+                                                              std::string("bending-tube.glb"),
+                                                              std::string("blob-moon.glb")),
+                                            ::testing::Values(0.5, 0.05, 0.005)),
+                         [](const ::testing::TestParamInfo<std::tuple<std::string, double>>& i) {
+                           std::string n = std::get<0>(i.param).substr(0, std::get<0>(i.param).find('.')) + "_at_" +
+                                           std::to_string(std::get<1>(i.param));
+                           for (char& c : n)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           while (n.back() == '0') n.pop_back();
+                           return n;
+                         });
 
 TEST(Codec, EveryStrategyAndCostDecodes) {
   MorphPrimitive m = load_sample("blob-moon.glb");

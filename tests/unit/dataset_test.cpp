@@ -2,6 +2,9 @@
 // the paper's error levels and the optimised traversal saves bits.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <string>
+
 #include "gltf/accessor.h"
 #include "gltf/compare.h"
 #include "gltf/encode_file.h"
@@ -38,7 +41,7 @@ std::vector<float> decode(const std::vector<uint8_t>& s, const MorphPrimitive& m
   return out;
 }
 
-class Dataset : public ::testing::TestWithParam<std::tuple<const char*, double, double>> {};
+class Dataset : public ::testing::TestWithParam<std::tuple<std::string, double, double>> {};
 
 // Middle error level of the paper's Table 1; gain = 0.7 x residuals_gain_pct of Table 2.
 TEST_P(Dataset, ErrorTargetAndTraversalGain) {
@@ -73,10 +76,17 @@ TEST_P(Dataset, ErrorTargetAndTraversalGain) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Paper, Dataset,
-                         ::testing::Values(std::make_tuple("horse-gallop", 0.138, 0.7 * 22.2),
-                                           std::make_tuple("dance", 0.008, 0.7 * 14.8),
-                                           std::make_tuple("cow", 0.068, 0.7 * 17.0),
-                                           std::make_tuple("chicken", 0.017, 0.7 * 11.3)));
+                         ::testing::Values(std::make_tuple(std::string("horse-gallop"), 0.138, 0.7 * 22.2),
+                                           std::make_tuple(std::string("dance"), 0.008, 0.7 * 14.8),
+                                           std::make_tuple(std::string("cow"), 0.068, 0.7 * 17.0),
+                                           std::make_tuple(std::string("chicken"), 0.017, 0.7 * 11.3)),
+                         [](const ::testing::TestParamInfo<std::tuple<std::string, double, double>>& i) {
+                           std::string n = std::get<0>(i.param) + "_" +
+                                           std::to_string(int(std::lround(std::get<1>(i.param) * 1000)));
+                           for (char& c : n)
+                             if (c == '-') c = '_';
+                           return n;
+                         });
 
 // The paper's finest dance level needs k near 10 bits: the cap that keeps
 // features in the coded range must follow the real coefficients, not the

@@ -34,6 +34,11 @@ struct MorphPrimitive {
   // means the decoded base (right for POSITION targets; NORMAL targets use
   // the mesh's positions here and its normals as base).
   std::vector<float> predictor_positions;
+  // Code the targets as given instead of relative to decoded_base. The
+  // base's quantisation offset then stays in every frame as error: a
+  // per-vertex constant of noise costs the stream more to remove than the
+  // base bits it saves (spec section 14, "base offset").
+  bool keep_displacements = false;
 
   uint32_t target_count() const {
     return vertex_count ? uint32_t(targets.size() / (3 * size_t(vertex_count))) : 0;
@@ -73,6 +78,10 @@ struct EncodeOptions {
   int threads = 0;  // 0: all cores
   // Run the rate search only and report its choice (no stream is written).
   bool plan_only = false;
+  // With plan_only: for each squared base error (summed over one frame's
+  // vertices, kept in every frame), the estimated stream bits that the
+  // error target leaves, in EncodeStats::plan_bits (infinity: unreachable).
+  std::vector<double> plan_base_errors;
   // Start from this plan instead of a fresh PCA and search (same V and T).
   std::shared_ptr<const EncodePlan> reuse_plan;
   // Called from the encoding thread with the fraction done, 0 to 1.
@@ -92,6 +101,7 @@ struct EncodeStats {
   uint32_t candidates_tried = 0, exact_encodes = 0;
   uint32_t chunks = 1;  // streams the targets were split into (glTF layer)
   std::shared_ptr<const EncodePlan> plan;  // for EncodeOptions::reuse_plan
+  std::vector<double> plan_bits;           // for EncodeOptions::plan_base_errors
 };
 
 // Encodes |prim|. On success |stream| holds a complete dmc stream that

@@ -1,6 +1,7 @@
 // encode_morph: problem set-up, PCA, rate control, final encode and the
 // self-check that decodes the stream with the real decoder.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -99,7 +100,7 @@ Status encode_exact(const Problem& pr, const Pca& pca, uint32_t n, int q8, const
   if (r != DMC_OK)
     return Status::Error(std::string("internal error: own stream does not decode: ") +
                          (p.error_detail ? p.error_detail : dmc_result_string(r)));
-  double e = pr.base_err_sq, mx = pr.base_max_err;
+  double e = pr.frame0_err_sq, mx = pr.base_max_err;
   const size_t frame = size_t(pr.V) * 3;
   out->target_max.assign(pr.T, 0.0);
   for (size_t f = 0; f < pr.T; ++f) {
@@ -277,6 +278,37 @@ int finest_q8(const Problem& pr, const Pca& pca) {
 }
 
 // Settles k (and N if need be) on the exact decoded error. The error above
+// Estimated stream bits for each of o.plan_base_errors: the budget loses
+// that error in every frame, N grows where truncation then leaves too little
+// room, and the step is chosen for the rest.
+std::vector<double> bits_for_base_errors(const Problem& pr, const Pca& pca, const EncodeOptions& o,
+                                         double budget_sq, uint32_t n_plan) {
+  const uint32_t nmax = std::min<uint32_t>(uint32_t(pca.values.size()), 1024);
+  const size_t count = o.plan_base_errors.size();
+  std::vector<double> budget(count), out(count, std::numeric_limits<double>::infinity());
+  std::vector<uint32_t> n(count, n_plan);
+  uint32_t ncoef = 0;
+  for (size_t i = 0; i < count; ++i) {
+    budget[i] = budget_sq - (double(pr.T) + 1) * o.plan_base_errors[i];
+    while (n[i] < nmax && pr.base_err_sq + pca.truncation_sq(n[i]) > 0.9 * budget[i]) ++n[i];
+    if (budget[i] > pr.base_err_sq + pca.truncation_sq(n[i])) ncoef = std::max(ncoef, n[i]);
+  }
+  if (ncoef == 0) return out;
+  const std::vector<double> coef = pca_coefficients(pca, pr.disp.data(), pr.V, ncoef);
+  std::atomic<size_t> next{0};
+  std::vector<std::thread> pool;
+  for (int w = 0; w < std::max(1, std::min<int>(pr.threads, int(count))); ++w)
+    pool.emplace_back([&] {
+      for (size_t i; (i = next++) < count;) {
+        if (!(budget[i] > pr.base_err_sq + pca.truncation_sq(n[i]))) continue;
+        int q8 = q8_for_budget(pr, pca, coef, ncoef, n[i], budget[i], o.basis_precision);
+        out[i] = estimate_bits(pr, pca, coef, ncoef, n[i], q8, o);
+      }
+    });
+  for (auto& t : pool) t.join();
+  return out;
+}
+
 // what quantisation cannot remove (base, truncation) scales as Q^2, so each
 // step aims at the budget on that model; the smallest stream that meets the
 // budget wins.
@@ -584,6 +616,7 @@ Status encode_morph(const MorphPrimitive& prim, const EncodeOptions& o, std::vec
       s.basis_size = c.n;
       s.quant_bits = c.q8 / 256.0;
       s.quant_step = q_of(pr, c.q8);
+      if (!o.plan_base_errors.empty()) s.plan_bits = bits_for_base_errors(pr, pca, o, budget_sq, c.n);
       s.plan = std::make_shared<const EncodePlan>(EncodePlan{pr.V, pr.T, c.n, c.q8, std::move(pca)});
       stream->clear();
       if (stats) *stats = s;

@@ -50,20 +50,25 @@ void set_up(const MorphPrimitive& p, int threads, Problem* pr) {
   pr->src_targets = p.targets.data();
   pr->src_dbase = dbase.data();
   pr->disp.resize(size_t(T) * V * 3);
-  for (uint32_t t = 0; t < T; ++t)
-    for (size_t i = 0; i < size_t(V) * 3; ++i) {
-      size_t k = size_t(t) * V * 3 + i;
-      pr->disp[k] = float((double(p.base[i]) + double(p.targets[k])) - double(dbase[i]));
-    }
+  if (p.keep_displacements) {
+    pr->disp = p.targets;
+  } else {
+    for (uint32_t t = 0; t < T; ++t)
+      for (size_t i = 0; i < size_t(V) * 3; ++i) {
+        size_t k = size_t(t) * V * 3 + i;
+        pr->disp[k] = float((double(p.base[i]) + double(p.targets[k])) - double(dbase[i]));
+      }
+  }
   for (uint32_t v = 0; v < V; ++v) {
     double e = 0;
     for (int a = 0; a < 3; ++a) {
       double d = double(dbase[3 * v + a]) - double(p.base[3 * v + a]);
       e += d * d;
     }
-    pr->base_err_sq += e;
+    pr->frame0_err_sq += e;
     pr->base_max_err = std::max(pr->base_max_err, std::sqrt(e));
   }
+  pr->base_err_sq = p.keep_displacements ? pr->frame0_err_sq * (double(T) + 1) : pr->frame0_err_sq;
   // Denominator of Eq. 16: every frame against its own per-axis mean.
   for (uint32_t f = 0; f <= T; ++f) {
     double mean[3] = {0, 0, 0}, sq[3] = {0, 0, 0};

@@ -17,7 +17,8 @@ namespace dmc {
 
 struct Problem {
   uint32_t V = 0, T = 0;
-  // T x V x 3, original frames minus the decoded base, in float: half the
+  // T x V x 3, original frames minus the decoded base (or the targets as
+  // given, with keep_displacements), in float: half the
   // memory of the largest array, and its rounding (2^-24 of a displacement)
   // is far below any quantisation step. The exact error is measured
   // against the source frames.
@@ -26,7 +27,9 @@ struct Problem {
   const float* src_targets = nullptr;  // T x V x 3, the input's targets
   const float* src_dbase = nullptr;    // V x 3, the base as loaders decode it
   std::vector<float> base;   // V x 3, positions the decoder is given for prediction
-  double base_err_sq = 0, base_max_err = 0;
+  // The base's squared error: in frame 0 alone, and what it leaves in all
+  // frames together (frame 0's, or every frame's with keep_displacements).
+  double frame0_err_sq = 0, base_err_sq = 0, base_max_err = 0;
   double denom_sq = 0;       // ||B - B~||^2 over all F frames
   double mean_edge = 0;      // E(l)
   const std::vector<uint32_t>* indices = nullptr;

@@ -396,6 +396,17 @@ BaseMesh with_integer_weights(const BaseMesh& in, int bits) {
 
 }  // namespace
 
+Status draco_size(const BaseMesh& original, const DracoSettings& s, size_t* bytes) {
+  const BaseMesh in = with_integer_weights(original, s.weight_bits);
+  if (!(position_range(in) < 1e38)) return Status::Error("positions span more than Draco can quantise; use --base raw");
+  BuiltMesh mesh;
+  build(in, false, &mesh);
+  std::vector<uint8_t> out;
+  Status st = encode_built(mesh, in, s, &out);
+  *bytes = out.size();
+  return st;
+}
+
 Status encode_draco(const BaseMesh& original, const DracoSettings& s, DracoResult* out) {
   // Draco quantises over bounding boxes in float32: NaN, infinity or a box
   // wider than float's range crashes it.

@@ -66,6 +66,10 @@ struct DracoResult {
 // unreferenced ones).
 Status encode_draco(const BaseMesh& mesh, const DracoSettings& settings, DracoResult* out);
 
+// The bytes encode_draco would produce, without decoding or mapping them
+// back (for choosing settings). Input checked as by encode_draco.
+Status draco_size(const BaseMesh& mesh, const DracoSettings& settings, size_t* bytes);
+
 // Decodes a Draco buffer whose attributes the map |ids| names.
 Status decode_draco(const uint8_t* data, size_t size, const Json& ids, BaseMesh* out);
 

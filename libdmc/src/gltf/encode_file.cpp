@@ -283,6 +283,7 @@ MorphPrimitive slice(const MorphPrimitive& mp, uint32_t t0, uint32_t t1) {
   s.base = mp.base;
   s.decoded_base = mp.decoded_base;
   s.predictor_positions = mp.predictor_positions;
+  s.keep_displacements = mp.keep_displacements;
   const size_t stride = size_t(mp.vertex_count) * 3;
   s.targets.assign(mp.targets.begin() + long(t0 * stride), mp.targets.begin() + long(t1 * stride));
   return s;
@@ -551,36 +552,71 @@ int bounded_draco_bits(const BaseMesh& base, const FileOptions& o) {
 
 // The Draco precision that balances the base against a KG target, from a
 // plan-only encode on the raw base (whose plan the final encode reuses).
-Status balanced_draco_bits(Job& job, const MorphPrimitive& mp, const BaseMesh& base, double share,
-                           PrimitiveReport* rep, std::shared_ptr<const EncodePlan>* plan, int* bits) {
+// Position bits worth trying: from the coarsest whose error leaves the
+// stream half the budget, seven in all (Draco costs about 3 bits per vertex
+// per bit, so the best lies within a few bits of that floor).
+std::vector<int> candidate_bits(const MorphPrimitive& mp, const BaseMesh& base, double error_pct) {
+  const double range = position_range(base), V = mp.vertex_count, F = double(mp.target_count()) + 1;
+  const double budget = std::pow(error_pct / 100, 2) * frame_energy(mp);
+  int lo = 4;
+  while (lo < 24) {
+    double step = range / (std::exp2(lo) - 1);
+    if (F * V * step * step / 4 <= budget / 2) break;
+    ++lo;
+  }
+  std::vector<int> bits;
+  for (int b = lo; b <= std::min(24, lo + 6); ++b) bits.push_back(b);
+  return bits;
+}
+
+// The Draco precision of a frame sequence: Draco's bytes at each candidate
+// plus the stream the error target then leaves (the base's offset stays in
+// every frame, MorphPrimitive::keep_displacements), the least total wins.
+Status balanced_draco_bits(Job& job, const MorphPrimitive& mp, const BaseMesh& base, const DracoSettings& ds,
+                           double share, PrimitiveReport* rep, std::shared_ptr<const EncodePlan>* plan, int* bits) {
   const FileOptions& o = job.o;
   EncodeOptions plan_options = o.codec;
   plan_options.plan_only = true;
   plan_options.progress = job.progress_in(share, 0.0, 0.5);
-  std::vector<uint8_t> none;
-  EncodeStats ps;
-  const uint32_t T = mp.target_count(), V = mp.vertex_count;
+  const uint32_t T = mp.target_count();
   std::vector<uint32_t> bounds = chunk_bounds(T, o.max_chunk_frames);
   MorphPrimitive first = bounds.size() > 2 ? slice(mp, 0, bounds[1]) : MorphPrimitive();
   if (bounds.size() > 2 && plan_options.mode == RateMode::kErrorTarget)
     plan_options.error_pct = o.codec.error_pct * std::sqrt(double(bounds[1]) / double(T) * frame_energy(mp) /
                                                            std::max(frame_energy(first), 1e-300));
+  const bool search = o.codec.mode == RateMode::kErrorTarget;
+  std::vector<int> tried = search ? candidate_bits(mp, base, o.codec.error_pct) : std::vector<int>();
+  for (int b : tried) {
+    double step = position_range(base) / (std::exp2(b) - 1);
+    plan_options.plan_base_errors.push_back(double(mp.vertex_count) * step * step / 4);
+  }
+  std::vector<uint8_t> none;
+  EncodeStats ps;
   Status st = encode_morph(bounds.size() > 2 ? first : mp, plan_options, &none, &ps);
   rep->seconds_plan_pca = ps.seconds_pca;
   rep->seconds_plan_search = ps.seconds_search;
   if (!st.ok) return st;
   *plan = ps.plan;
-  *bits = bits_for_step(position_range(base), base_step(ps, o.draco_step_scale));
-  // With few frames the base's own error (about V step^2 / 4) can take the
-  // whole budget: keep it within a third of it.
-  if (o.codec.mode == RateMode::kErrorTarget) {
-    double budget = std::pow(o.codec.error_pct / 100, 2) * frame_energy(mp);
-    while (*bits < 24) {
-      double step = position_range(base) / (std::exp2(*bits) - 1);
-      if (double(V) * step * step / 4 <= budget / 3) break;
-      ++*bits;
+  if (!search) {
+    *bits = bits_for_step(position_range(base), base_step(ps, o.draco_step_scale));
+    return Status::Ok();
+  }
+  const double chunks = double(bounds.size() - 1);
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < tried.size(); ++i) {
+    if (!std::isfinite(ps.plan_bits[i])) continue;
+    DracoSettings trial = ds;
+    trial.position_bits = tried[i];
+    size_t bytes = 0;
+    st = draco_size(base, trial, &bytes);
+    if (!st.ok) return st;
+    double total = 8.0 * double(bytes) + chunks * ps.plan_bits[i];
+    if (total < best) {
+      best = total;
+      *bits = tried[i];
     }
   }
+  if (!std::isfinite(best)) *bits = tried.back();
   return Status::Ok();
 }
 
@@ -623,6 +659,34 @@ Status encode_bounded(const MorphPrimitive& mp, const EncodeOptions& codec, cons
       *representation = "per-target";
       have = true;
     }
+  }
+  return Status::Ok();
+}
+
+// A frame sequence's POSITION streams. Behind a quantised base, the targets
+// coded as given leave the base's offset as error in every frame; coded
+// relative to the decoded base, the features absorb part of that offset at
+// no cost where their step is fine. Which wins depends on the rate, so with
+// an error target both are encoded and the smaller kept.
+Status encode_sequence(MorphPrimitive& mp, const EncodeOptions& codec, const FileOptions& o,
+                       std::vector<std::vector<uint8_t>>* streams, EncodeStats* stats, std::vector<float>* decoded) {
+  const std::vector<uint32_t> bounds = chunk_bounds(mp.target_count(), o.max_chunk_frames);
+  const bool both = !mp.decoded_base.empty() && codec.mode == RateMode::kErrorTarget;
+  mp.keep_displacements = both;
+  Status st = encode_attribute(mp, codec, bounds, streams, stats, decoded);
+  if (!st.ok || !both) return st;
+  mp.keep_displacements = false;
+  std::vector<std::vector<uint8_t>> s2;
+  EncodeStats st2;
+  std::vector<float> d2;
+  st = encode_attribute(mp, codec, bounds, &s2, &st2, &d2);
+  if (!st.ok) return st;
+  if (st2.stream_bytes < stats->stream_bytes) {
+    *streams = std::move(s2);
+    *stats = st2;
+    *decoded = std::move(d2);
+  } else {
+    mp.keep_displacements = true;
   }
   return Status::Ok();
 }
@@ -779,7 +843,7 @@ Status encode_primitive(Job& job, int m, int p) {
   if (draco) {
     DracoSettings ds = o.draco;
     if (ds.position_bits <= 0) {
-      if (morph && !bounded) st = balanced_draco_bits(job, mp, base, share, &rep, &plan, &ds.position_bits);
+      if (morph && !bounded) st = balanced_draco_bits(job, mp, base, ds, share, &rep, &plan, &ds.position_bits);
       else if (morph) ds.position_bits = bounded_draco_bits(base, o);
       else ds.position_bits = static_bits(base, o.codec.mode == RateMode::kErrorTarget ? o.codec.error_pct : 0.05);
       if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
@@ -836,8 +900,7 @@ Status encode_primitive(Job& job, int m, int p) {
   } else {
     final_options.reuse_plan = plan;
     rep.representation = "pca";
-    st = encode_attribute(mp, final_options, chunk_bounds(mp.target_count(), o.max_chunk_frames), &streams,
-                          &rep.stats, &decoded);
+    st = encode_sequence(mp, final_options, o, &streams, &rep.stats, &decoded);
   }
   if (!st.ok) return Status::Error(where(m, p) + ": " + st.message);
   measure_targets(mp, loader_positions, decoded, &rep);
