@@ -246,7 +246,8 @@ int run_encode(const EncodeArgs& a) {
   o.strategy = uint8_t(a.strategy[1] - '0');
   o.cost = a.cost == "length" ? 0 : 1;
   o.predictor = a.predictor == "parallelogram" ? 0 : 1;
-  o.basis_precision = a.basis_precision;
+  o.choose_basis_precision = !(a.basis_precision > 0);
+  if (a.basis_precision > 0) o.basis_precision = a.basis_precision;
   o.rdo = a.rdo;
   fo.base = a.base == "raw" ? gltf::BaseMode::kRaw : gltf::BaseMode::kDraco;
   fo.draco_all = a.draco_all;

@@ -16,7 +16,7 @@ struct EncodeArgs {
   double bits = 0;
   unsigned basis = 0;
   std::string strategy = "s2", cost = "entropy", predictor = "geometric";
-  double basis_precision = 1.0;
+  double basis_precision = 0;  // 0: chosen by the rate search
   double rdo = 1.0;
   int threads = 0;
   std::string base = "draco", target_normals = "compress";

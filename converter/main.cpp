@@ -72,7 +72,9 @@ int main(int argc, char** argv) {
               "leave animation data as it is (default: constant tracks to one key, rotations as 16-bit integers, "
               "other values to 16 significant bits, one-hot weight tracks as sparse accessors)");
   e->add_option("--basis-precision", enc.basis_precision,
-                "scale of basis/average steps relative to the balance point (default 1)");
+                "scale of basis/average steps relative to the balance point (default: 1, 1.5 or 2.25, "
+                "whichever the rate search prices cheapest)")
+      ->check(CLI::PositiveNumber);
   e->add_option("--rdo", enc.rdo,
                 "rate-distortion optimised quantisation strength (default 1, 0 for plain rounding)")
       ->check(CLI::Range(0.0, 10.0));

@@ -68,6 +68,9 @@ struct EncodeOptions {
   // Scale of the basis and average quantisation steps relative to the
   // rate-distortion balance point (1 = equal slopes).
   double basis_precision = 1.0;
+  // With an error target, also price coarser basis steps (1.5 and 2.25
+  // times) at the chosen N and keep the cheapest.
+  bool choose_basis_precision = true;
   // Strength of rate-distortion optimised quantisation of the features
   // (0: plain rounding; 1: the high-rate balance of bits and error).
   double rdo = 1.0;
@@ -102,6 +105,7 @@ struct EncodeStats {
   uint32_t chunks = 1;  // streams the targets were split into (glTF layer)
   std::shared_ptr<const EncodePlan> plan;  // for EncodeOptions::reuse_plan
   std::vector<double> plan_bits;           // for EncodeOptions::plan_base_errors
+  double basis_precision = 0;              // the basis precision used
 };
 
 // Encodes |prim|. On success |stream| holds a complete dmc stream that

@@ -149,7 +149,24 @@ struct Choice {
   uint32_t n = 0;
   int q8 = 0;
   double bits = std::numeric_limits<double>::infinity();
+  double precision = 1.0;  // basis_precision the choice was made with
 };
+
+// Steps coarser than the high-rate balance pay off where the basis is a
+// large part of the stream (few vertices per frame, low rates): at the
+// chosen N, a few precisions are priced and the cheapest kept.
+constexpr double kPrecisionScales[] = {1.5, 2.25};
+
+void choose_precision(const Problem& pr, const Pca& pca, const EncodeOptions& o, double budget_sq,
+                      const std::vector<double>& coef, uint32_t ncoef, Choice* c) {
+  for (double scale : kPrecisionScales) {
+    EncodeOptions trial = o;
+    trial.basis_precision = o.basis_precision * scale;
+    int q8 = q8_for_budget(pr, pca, coef, ncoef, c->n, budget_sq, trial.basis_precision);
+    double bits = estimate_bits(pr, pca, coef, ncoef, c->n, q8, trial);
+    if (bits < c->bits) *c = {c->n, q8, bits, trial.basis_precision};
+  }
+}
 
 Choice search(const Problem& pr, const Pca& pca, const EncodeOptions& o, double budget_sq,
               uint32_t* tried) {
@@ -211,6 +228,8 @@ Choice search(const Problem& pr, const Pca& pca, const EncodeOptions& o, double 
   Choice pick = best;
   for (const Choice& c : seen)
     if (c.bits <= best.bits * (1 + kEqualSize) && c.n < pick.n) pick = c;
+  pick.precision = o.basis_precision;
+  if (o.choose_basis_precision) choose_precision(pr, pca, o, budget_sq, coef, ncoef, &pick);
   return pick;
 }
 
@@ -219,6 +238,7 @@ Choice search(const Problem& pr, const Pca& pca, const EncodeOptions& o, double 
 struct EncodePlan {
   uint32_t V, T, n;
   int q8;
+  double precision;
   Pca pca;
 };
 
@@ -597,27 +617,31 @@ Status encode_morph(const MorphPrimitive& prim, const EncodeOptions& o, std::vec
     if (reused) {
       c.n = o.reuse_plan->n;
       c.q8 = o.reuse_plan->q8;
+      c.precision = o.reuse_plan->precision;
       // The plan saw a raw base: when this base's error leaves the plan's N
       // too little room, N and k are chosen again on this budget.
       uint32_t nmax = std::min<uint32_t>(uint32_t(pca.values.size()), 1024);
       if (pr.base_err_sq + pca.truncation_sq(c.n) > 0.9 * budget_sq) {
         while (c.n < nmax && pr.base_err_sq + pca.truncation_sq(c.n) > 0.9 * budget_sq) ++c.n;
         std::vector<double> coef = pca_coefficients(pca, pr.disp.data(), pr.V, c.n);
-        c.q8 = q8_for_budget(pr, pca, coef, c.n, c.n, budget_sq, o.basis_precision);
+        c.q8 = q8_for_budget(pr, pca, coef, c.n, c.n, budget_sq, c.precision);
       }
     } else {
       c = search(pr, pca, o, budget_sq, &s.candidates_tried);
     }
     report(0.6);
     s.seconds_search = seconds_since(t1);
+    EncodeOptions chosen = o;
+    chosen.basis_precision = c.precision;
+    s.basis_precision = c.precision;
     if (o.plan_only) {
       s.vertex_count = pr.V;
       s.target_count = pr.T;
       s.basis_size = c.n;
       s.quant_bits = c.q8 / 256.0;
       s.quant_step = q_of(pr, c.q8);
-      if (!o.plan_base_errors.empty()) s.plan_bits = bits_for_base_errors(pr, pca, o, budget_sq, c.n);
-      s.plan = std::make_shared<const EncodePlan>(EncodePlan{pr.V, pr.T, c.n, c.q8, std::move(pca)});
+      if (!o.plan_base_errors.empty()) s.plan_bits = bits_for_base_errors(pr, pca, chosen, budget_sq, c.n);
+      s.plan = std::make_shared<const EncodePlan>(EncodePlan{pr.V, pr.T, c.n, c.q8, c.precision, std::move(pca)});
       stream->clear();
       if (stats) *stats = s;
       return Status::Ok();
@@ -625,7 +649,7 @@ Status encode_morph(const MorphPrimitive& prim, const EncodeOptions& o, std::vec
     auto t2 = Clock::now();
     n = c.n;
     q8 = c.q8;
-    st = refine(pr, pca, o, budget_sq, &n, &q8, &enc, &s.exact_encodes);
+    st = refine(pr, pca, chosen, budget_sq, &n, &q8, &enc, &s.exact_encodes);
     if (!st.ok) return st;
     s.seconds_final = seconds_since(t2);
   }
