@@ -53,6 +53,13 @@ EXTENSION = "DMC_mesh_morph_compression"
 STATS = {}
 
 
+# For experiments (bench/predictor_potential.py), not for decoding: called
+# with (apex, (v1, v2, v3), known) before each 2.x gate prediction, and with
+# the feature vectors once a stream's features are decoded.
+PREDICT_HOOK = None
+FEATURES_HOOK = None
+
+
 def stat(name, k=1):
     STATS[name] = STATS.get(name, 0) + k
 
@@ -891,6 +898,8 @@ def decode_features(h, indices, base, flag_sec, res_sec):
             raise DmcError("DMC_ERR_CORRUPT", f"group count {G} outside "
                            f"0..{trunc_div(N + 7, 8)}")
         groups[v4] = G
+        if PREDICT_HOOK:
+            PREDICT_HOOK(v4, (v1, v2, v3), known)
         stat("10.4 gate vertex, all components coded" if 8 * G >= N else
              ("10.4 gate vertex, no component coded" if G == 0 else
               "10.4 gate vertex, some components coded"))
@@ -989,6 +998,8 @@ def decode_features(h, indices, base, flag_sec, res_sec):
     if frc is not None:
         frc.finish()
     rc.finish()
+    if FEATURES_HOOK:
+        FEATURES_HOOK(c)
     return c
 
 

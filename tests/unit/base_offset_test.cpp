@@ -70,15 +70,17 @@ TEST(BaseOffset, PlanPricesEachCandidateBaseError) {
   FrameError energy = frame_error(m.vertex_count, m.target_count(), m.base.data(), m.targets.data(),
                                   m.base.data(), m.targets.data());
   const double budget = std::pow(o.error_pct / 100, 2) * energy.energy_sq / double(m.target_count() + 1);
-  o.plan_base_errors = {0.0, 0.1 * budget, 0.4 * budget, 1.5 * budget};
+  // Half the budget gone costs about half a bit per coded component; the
+  // estimate resolves that, not smaller differences.
+  o.plan_base_errors = {0.0, 0.5 * budget, 1.5 * budget};
   std::vector<uint8_t> none;
   EncodeStats st;
   ASSERT_TRUE(encode_morph(m, o, &none, &st).ok);
-  ASSERT_EQ(st.plan_bits.size(), 4u);
+  ASSERT_EQ(st.plan_bits.size(), 3u);
   EXPECT_TRUE(std::isfinite(st.plan_bits[0]));
-  EXPECT_LE(st.plan_bits[0], st.plan_bits[1]);
-  EXPECT_LT(st.plan_bits[1], st.plan_bits[2]);
-  EXPECT_EQ(st.plan_bits[3], std::numeric_limits<double>::infinity());
+  EXPECT_GT(st.plan_bits[0], 0);
+  EXPECT_GT(st.plan_bits[1], 1.05 * st.plan_bits[0]);
+  EXPECT_EQ(st.plan_bits[2], std::numeric_limits<double>::infinity());
 }
 
 }  // namespace

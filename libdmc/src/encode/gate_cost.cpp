@@ -33,6 +33,14 @@ std::vector<PotentialGate> potential_gates(const Adjacency& adj, const float* ba
   return out;
 }
 
+// K_e's Laplace scale is floored at this many quantisation steps. Below it
+// the paper's model prices an isolated nonzero residual of a weak component
+// at many more bits than the 2.x coder spends on it (its contexts see the
+// neighbours' residuals), and the traversal then avoids gates that are in
+// fact cheap. Mean codec-bytes ratio to the paper over its 12 points, floor
+// 0 / 0.5 / 1 / 2 / 3 / 5: 0.870 / - / - / 0.867 / 0.866 / 0.867 (spec 14.1).
+constexpr double kMinScale = 3.0;
+
 }  // namespace
 
 LaplaceCost laplace_cost(double b) {
@@ -80,7 +88,7 @@ std::vector<float> gate_costs(const Adjacency& adj, const int32_t* C, uint32_t N
   for (uint32_t j = 0; j < N; ++j) {
     double mean = count ? sum[j] / double(count) : 0;
     double var = count > 1 ? (sum_sq[j] - double(count) * mean * mean) / double(count - 1) : 0;
-    model[j] = laplace_cost(std::sqrt(std::max(var, 0.0) / 2));
+    model[j] = laplace_cost(std::max(kMinScale, std::sqrt(std::max(var, 0.0) / 2)));
   }
   for (const PotentialGate& g : gates) {
     double s = 0;
