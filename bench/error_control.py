@@ -34,6 +34,8 @@ def accessor(doc, binary, i):
     a = doc["accessors"][i]
     if "sparse" in a or a["componentType"] != 5126 or a["type"] != "VEC3":
         raise ValueError("accessor %d: only plain float32 VEC3 is read here" % i)
+    if "bufferView" not in a:  # glTF: an accessor without data is all zeros
+        return np.zeros((a["count"], 3), dtype=np.float64)
     v = doc["bufferViews"][a["bufferView"]]
     off = v.get("byteOffset", 0) + a.get("byteOffset", 0)
     stride = v.get("byteStride", 12)

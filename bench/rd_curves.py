@@ -56,6 +56,33 @@ def dmc_curve(dmc, src, errors, tmp, name, label):
     return pts
 
 
+def plot_before_after(plt, name, r, path):
+    """dmc's codec bytes only, before and after, against the paper's points:
+    the scale at which a change of a few per cent shows."""
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(6.4, 6.0), sharex=True, gridspec_kw={"height_ratios": [3, 1.3]})
+    ax.plot([p["kg"] for p in r["before"]], [p["codec_bpfv"] for p in r["before"]], "o:", color="C7", label="before")
+    ax.plot([p["kg"] for p in r["dmc"]], [p["codec_bpfv"] for p in r["dmc"]], "o-", color="C3", label="after")
+    ax.plot([e for e, _ in r["paper"]], [b for _, b in r["paper"]], "k*", markersize=11, label="Vasa 2011, K_e/S2")
+    ax.plot([e for e, _ in r["paper"]], [0.85 * b for _, b in r["paper"]], "k_", markersize=14, mew=2,
+            label="0.85 x Vasa 2011")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_ylabel("codec bits per frame and vertex")
+    ax.set_title(f"{name}: dmc streams + Draco buffer, before and after")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    ax2.plot([p["kg"] for p in r["dmc"]],
+             [p["codec_bytes"] / q["codec_bytes"] for p, q in zip(r["dmc"], r["before"])], "o-", color="C3")
+    ax2.axhline(1.0, color="k", lw=0.8)
+    ax2.set_xscale("log")
+    ax2.set_xlabel("KG error (%) (target of each encode)")
+    ax2.set_ylabel("after / before")
+    ax2.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def paper_points(reference, dataset):
     pts = []
     for line in open(os.path.join(reference, "paper-table1.tsv")):
@@ -67,6 +94,43 @@ def paper_points(reference, dataset):
     return pts
 
 
+def plot_all(results, out):
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        for name, r in results.items():
+            fig, ax = plt.subplots(figsize=(6.4, 4.4))
+            ax.plot([p["kg"] for p in r["dmc"]], [p["bpfv"] for p in r["dmc"]], "o-", color="C0", label="dmc (whole GLB)")
+            ax.plot([p["kg"] for p in r["dmc"]], [p["codec_bpfv"] for p in r["dmc"]], "o-", color="C3",
+                    label="dmc codec bytes (streams + Draco)")
+            if r["before"]:
+                ax.plot([p["kg"] for p in r["before"]], [p["bpfv"] for p in r["before"]], "o:", color="C0", alpha=0.5,
+                        label="before (whole GLB)")
+                ax.plot([p["kg"] for p in r["before"]], [p["codec_bpfv"] for p in r["before"]], "o:", color="C3",
+                        alpha=0.5, label="before (codec bytes)")
+            ax.plot([g["kg"] for g in r["gltfpack"]], [g["bpfv"] for g in r["gltfpack"]], "s--", label="gltfpack -cc")
+            ax.plot([g["kg"] for g in r["gltfpack"]], [g["brotli_bpfv"] for g in r["gltfpack"]], "^--",
+                    label="gltfpack -cc + brotli -q 11")
+            ax.plot([e for e, _ in r["paper"]], [b for _, b in r["paper"]], "k*", markersize=11, label="Vasa 2011, K_e/S2")
+            ax.plot([e for e, _ in r["paper"]], [0.85 * b for _, b in r["paper"]], "k_", markersize=14, mew=2,
+                    label="0.85 x Vasa 2011")
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlabel("KG error (%)")
+            ax.set_ylabel("rate (bits per frame and vertex)")
+            ax.set_title(f"{name}: rate-distortion")
+            ax.grid(True, which="both", alpha=0.3)
+            ax.legend(fontsize=7)
+            fig.tight_layout()
+            fig.savefig(os.path.join(out, f"rd-{name}.png"), dpi=110)
+            plt.close(fig)
+            if r["before"]:
+                plot_before_after(plt, name, r, os.path.join(out, f"rd-{name}-codec.png"))
+    except ImportError:
+        print("matplotlib not available: no plots")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--dmc", default=os.path.join(ROOT, "build/converter/dmc"))
@@ -75,8 +139,11 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "out/bench"))
     ap.add_argument("--gltfpack", default=os.path.join(ROOT, "viewer-sample/node_modules/.bin/gltfpack"))
     ap.add_argument("--before", help="an older dmc build whose curves are drawn beside")
+    ap.add_argument("--plot", metavar="RD_CURVES_JSON", help="only redraw the plots of an earlier run")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
+    if a.plot:
+        return plot_all(json.load(open(a.plot)), a.out)
     if not shutil.which("brotli"):
         sys.exit("brotli not found (apt-get install brotli)")
     results = {}
@@ -127,38 +194,7 @@ def main():
                             f"{p['ratio_vs_brotli']:.3f} | {'yes' if p['ratio_vs_brotli'] <= 0.2 else 'NO'} |\n")
                 else:
                     f.write(head + "| none reaches it | | | | | |\n")
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        for name, r in results.items():
-            fig, ax = plt.subplots(figsize=(6.4, 4.4))
-            ax.plot([p["kg"] for p in r["dmc"]], [p["bpfv"] for p in r["dmc"]], "o-", color="C0", label="dmc (whole GLB)")
-            ax.plot([p["kg"] for p in r["dmc"]], [p["codec_bpfv"] for p in r["dmc"]], "o-", color="C3",
-                    label="dmc codec bytes (streams + Draco)")
-            if r["before"]:
-                ax.plot([p["kg"] for p in r["before"]], [p["bpfv"] for p in r["before"]], "o:", color="C0", alpha=0.5,
-                        label="before (whole GLB)")
-                ax.plot([p["kg"] for p in r["before"]], [p["codec_bpfv"] for p in r["before"]], "o:", color="C3",
-                        alpha=0.5, label="before (codec bytes)")
-            ax.plot([g["kg"] for g in r["gltfpack"]], [g["bpfv"] for g in r["gltfpack"]], "s--", label="gltfpack -cc")
-            ax.plot([g["kg"] for g in r["gltfpack"]], [g["brotli_bpfv"] for g in r["gltfpack"]], "^--",
-                    label="gltfpack -cc + brotli -q 11")
-            ax.plot([e for e, _ in r["paper"]], [b for _, b in r["paper"]], "k*", markersize=11, label="Vasa 2011, K_e/S2")
-            ax.plot([e for e, _ in r["paper"]], [0.85 * b for _, b in r["paper"]], "k_", markersize=14, mew=2,
-                    label="0.85 x Vasa 2011")
-            ax.set_xscale("log")
-            ax.set_yscale("log")
-            ax.set_xlabel("KG error (%)")
-            ax.set_ylabel("rate (bits per frame and vertex)")
-            ax.set_title(f"{name}: rate-distortion")
-            ax.grid(True, which="both", alpha=0.3)
-            ax.legend(fontsize=7)
-            fig.tight_layout()
-            fig.savefig(os.path.join(a.out, f"rd-{name}.png"), dpi=110)
-            plt.close(fig)
-    except ImportError:
-        print("matplotlib not available: no plots")
+    plot_all(results, a.out)
     print("wrote", os.path.join(a.out, "rd-curves.md"))
 
 

@@ -84,13 +84,13 @@ std::vector<float> reorder(const std::vector<float>& in, uint32_t V, const std::
   return out;
 }
 
-// The Draco step that balances the base against the targets. The targets
-// are coded relative to the decoded base, so its quantisation error is a
-// constant offset in every frame: worth T times its per-frame size in
-// trajectory space, where the features have step Q. It costs nothing only
-// below the per-frame precision of the features, Q sqrt(N / 3F); a third of
-// that minimises Draco plus dmc bytes within half a bit on all four
-// standard datasets at the paper's error levels (spec/DMC_mesh_morph_compression).
+// The Draco step that balances the base against the targets when there is
+// no error target to price candidates against (fixed N and k). The base's
+// quantisation error is a constant offset in every frame: worth T times its
+// per-frame size in trajectory space, where the features have step Q. It
+// costs nothing only below the per-frame precision of the features,
+// Q sqrt(N / 3F); a third of that was within half a bit of the best Draco
+// plus dmc bytes on the four standard datasets at the paper's levels.
 double base_step(const EncodeStats& plan, double scale) {
   double n = std::max<uint32_t>(plan.basis_size, 1), f = double(plan.target_count) + 1;
   return scale * plan.quant_step * std::sqrt(n / (3 * f)) / 3;
@@ -550,8 +550,6 @@ int bounded_draco_bits(const BaseMesh& base, const FileOptions& o) {
   return bits;
 }
 
-// The Draco precision that balances the base against a KG target, from a
-// plan-only encode on the raw base (whose plan the final encode reuses).
 // Position bits worth trying: from the coarsest whose error leaves the
 // stream half the budget, seven in all (Draco costs about 3 bits per vertex
 // per bit, so the best lies within a few bits of that floor).
@@ -569,9 +567,32 @@ std::vector<int> candidate_bits(const MorphPrimitive& mp, const BaseMesh& base, 
   return bits;
 }
 
-// The Draco precision of a frame sequence: Draco's bytes at each candidate
-// plus the stream the error target then leaves (the base's offset stays in
-// every frame, MorphPrimitive::keep_displacements), the least total wins.
+// Of |tried|, the bits with the least Draco bytes plus estimated stream bits.
+Status cheapest_bits(const BaseMesh& base, const DracoSettings& ds, const std::vector<int>& tried,
+                     const std::vector<double>& stream_bits, double chunks, int* bits) {
+  double best = std::numeric_limits<double>::infinity();
+  *bits = tried.back();
+  for (size_t i = 0; i < tried.size(); ++i) {
+    if (!std::isfinite(stream_bits[i])) continue;
+    DracoSettings trial = ds;
+    trial.position_bits = tried[i];
+    size_t bytes = 0;
+    Status st = draco_size(base, trial, &bytes);
+    if (!st.ok) return st;
+    double total = 8.0 * double(bytes) + chunks * stream_bits[i];
+    if (total < best) {
+      best = total;
+      *bits = tried[i];
+    }
+  }
+  return Status::Ok();
+}
+
+// The Draco precision of a frame sequence, from a plan-only encode on the
+// raw base (whose plan the final encode reuses): with a KG target, Draco's
+// bytes at each candidate plus the stream the target then leaves (the
+// base's offset stays in every frame, MorphPrimitive::keep_displacements),
+// the least total winning; otherwise the balanced step of base_step.
 Status balanced_draco_bits(Job& job, const MorphPrimitive& mp, const BaseMesh& base, const DracoSettings& ds,
                            double share, PrimitiveReport* rep, std::shared_ptr<const EncodePlan>* plan, int* bits) {
   const FileOptions& o = job.o;
@@ -601,23 +622,7 @@ Status balanced_draco_bits(Job& job, const MorphPrimitive& mp, const BaseMesh& b
     *bits = bits_for_step(position_range(base), base_step(ps, o.draco_step_scale));
     return Status::Ok();
   }
-  const double chunks = double(bounds.size() - 1);
-  double best = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < tried.size(); ++i) {
-    if (!std::isfinite(ps.plan_bits[i])) continue;
-    DracoSettings trial = ds;
-    trial.position_bits = tried[i];
-    size_t bytes = 0;
-    st = draco_size(base, trial, &bytes);
-    if (!st.ok) return st;
-    double total = 8.0 * double(bytes) + chunks * ps.plan_bits[i];
-    if (total < best) {
-      best = total;
-      *bits = tried[i];
-    }
-  }
-  if (!std::isfinite(best)) *bits = tried.back();
-  return Status::Ok();
+  return cheapest_bits(base, ds, tried, ps.plan_bits, double(bounds.size() - 1), bits);
 }
 
 // POSITION targets under per-target bounds: one stream (PCA across the
