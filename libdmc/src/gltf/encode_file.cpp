@@ -668,16 +668,22 @@ Status encode_bounded(const MorphPrimitive& mp, const EncodeOptions& codec, cons
   return Status::Ok();
 }
 
+// Above this many decoded floats (256 MB) a second encode, and a second
+// decoded copy held beside the first, cost more than the 1 % it may save.
+constexpr size_t kTwoModeFloats = size_t(1) << 26;
+
 // A frame sequence's POSITION streams. Behind a quantised base, the targets
 // coded as given leave the base's offset as error in every frame; coded
 // relative to the decoded base, the features absorb part of that offset at
 // no cost where their step is fine. Which wins depends on the rate, so with
-// an error target both are encoded and the smaller kept.
+// an error target both are encoded and the smaller kept (large inputs: as
+// given only).
 Status encode_sequence(MorphPrimitive& mp, const EncodeOptions& codec, const FileOptions& o,
                        std::vector<std::vector<uint8_t>>* streams, EncodeStats* stats, std::vector<float>* decoded) {
   const std::vector<uint32_t> bounds = chunk_bounds(mp.target_count(), o.max_chunk_frames);
-  const bool both = !mp.decoded_base.empty() && codec.mode == RateMode::kErrorTarget;
-  mp.keep_displacements = both;
+  const bool offset = !mp.decoded_base.empty() && codec.mode == RateMode::kErrorTarget;
+  const bool both = offset && size_t(mp.target_count()) * mp.vertex_count * 3 <= kTwoModeFloats;
+  mp.keep_displacements = offset;
   Status st = encode_attribute(mp, codec, bounds, streams, stats, decoded);
   if (!st.ok || !both) return st;
   mp.keep_displacements = false;
