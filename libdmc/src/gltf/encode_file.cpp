@@ -96,6 +96,20 @@ double base_step(const EncodeStats& plan, double scale) {
   return scale * plan.quant_step * std::sqrt(n / (3 * f)) / 3;
 }
 
+// Above this many target floats (256 MB) the encoder keeps to one way of
+// coding the targets, the balanced Draco step and the balanced basis
+// precision: a second final encode with a second decoded copy, and pricing
+// Draco candidates and basis steps, doubled the encode time and added a
+// gigabyte at 3 x 10^8 floats (10^6 vertices, 100 frames), for the 1 to 4 %
+// they may save.
+constexpr size_t kPricedFloats = size_t(1) << 26;
+
+// Whether a frame sequence's Draco precision and way of coding its targets
+// are chosen by pricing (encode_sequence, balanced_draco_bits).
+bool priced(const MorphPrimitive& mp, const EncodeOptions& codec) {
+  return codec.mode == RateMode::kErrorTarget && size_t(mp.target_count()) * mp.vertex_count * 3 <= kPricedFloats;
+}
+
 int bits_for_step(double range, double step) {
   if (!(range > 0) || !(step > 0)) return 8;
   int bits = int(std::ceil(std::log2(range / step + 1)));
@@ -599,13 +613,14 @@ Status balanced_draco_bits(Job& job, const MorphPrimitive& mp, const BaseMesh& b
   EncodeOptions plan_options = o.codec;
   plan_options.plan_only = true;
   plan_options.progress = job.progress_in(share, 0.0, 0.5);
+  plan_options.choose_basis_precision &= priced(mp, o.codec);
   const uint32_t T = mp.target_count();
   std::vector<uint32_t> bounds = chunk_bounds(T, o.max_chunk_frames);
   MorphPrimitive first = bounds.size() > 2 ? slice(mp, 0, bounds[1]) : MorphPrimitive();
   if (bounds.size() > 2 && plan_options.mode == RateMode::kErrorTarget)
     plan_options.error_pct = o.codec.error_pct * std::sqrt(double(bounds[1]) / double(T) * frame_energy(mp) /
                                                            std::max(frame_energy(first), 1e-300));
-  const bool search = o.codec.mode == RateMode::kErrorTarget;
+  const bool search = priced(mp, o.codec);
   std::vector<int> tried = search ? candidate_bits(mp, base, o.codec.error_pct) : std::vector<int>();
   for (int b : tried) {
     double step = position_range(base) / (std::exp2(b) - 1);
@@ -620,6 +635,16 @@ Status balanced_draco_bits(Job& job, const MorphPrimitive& mp, const BaseMesh& b
   *plan = ps.plan;
   if (!search) {
     *bits = bits_for_step(position_range(base), base_step(ps, o.draco_step_scale));
+    // With few frames the base's own error (about V step^2 / 4) can take
+    // the whole budget: keep it within a third of it.
+    if (o.codec.mode == RateMode::kErrorTarget) {
+      const double budget = std::pow(o.codec.error_pct / 100, 2) * frame_energy(mp);
+      while (*bits < 24) {
+        double step = position_range(base) / (std::exp2(*bits) - 1);
+        if (double(mp.vertex_count) * step * step / 4 <= budget / 3) break;
+        ++*bits;
+      }
+    }
     return Status::Ok();
   }
   return cheapest_bits(base, ds, tried, ps.plan_bits, double(bounds.size() - 1), bits);
@@ -668,22 +693,17 @@ Status encode_bounded(const MorphPrimitive& mp, const EncodeOptions& codec, cons
   return Status::Ok();
 }
 
-// Above this many decoded floats (256 MB) a second encode, and a second
-// decoded copy held beside the first, cost more than the 1 % it may save.
-constexpr size_t kTwoModeFloats = size_t(1) << 26;
-
 // A frame sequence's POSITION streams. Behind a quantised base, the targets
 // coded as given leave the base's offset as error in every frame; coded
 // relative to the decoded base, the features absorb part of that offset at
 // no cost where their step is fine. Which wins depends on the rate, so with
-// an error target both are encoded and the smaller kept (large inputs: as
-// given only).
+// an error target both are encoded and the smaller kept (large inputs:
+// against the decoded base only, see kPricedFloats).
 Status encode_sequence(MorphPrimitive& mp, const EncodeOptions& codec, const FileOptions& o,
                        std::vector<std::vector<uint8_t>>* streams, EncodeStats* stats, std::vector<float>* decoded) {
   const std::vector<uint32_t> bounds = chunk_bounds(mp.target_count(), o.max_chunk_frames);
-  const bool offset = !mp.decoded_base.empty() && codec.mode == RateMode::kErrorTarget;
-  const bool both = offset && size_t(mp.target_count()) * mp.vertex_count * 3 <= kTwoModeFloats;
-  mp.keep_displacements = offset;
+  const bool both = !mp.decoded_base.empty() && priced(mp, codec);
+  mp.keep_displacements = both;
   Status st = encode_attribute(mp, codec, bounds, streams, stats, decoded);
   if (!st.ok || !both) return st;
   mp.keep_displacements = false;
@@ -893,6 +913,7 @@ Status encode_primitive(Job& job, int m, int p) {
   std::vector<std::vector<uint8_t>> streams;
   std::vector<float> decoded;
   EncodeOptions final_options = o.codec;
+  final_options.choose_basis_precision &= priced(mp, o.codec);
   final_options.progress = job.progress_in(share, plan ? 0.5 : 0.0, 1.0);
   if (bounded) {
     rep.target_bound = target_bounds(rep.kind, rep.target_extent, o, rep.base_max_error,
