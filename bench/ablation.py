@@ -13,8 +13,10 @@ Prints the table and writes it as markdown (default out/bench/ablation.md).
 """
 import argparse, json, os, subprocess, sys, tempfile
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from paper_tables import NAMES, read_tsv  # noqa: E402
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-NAMES = {"Chicken": "chicken", "Cow": "cow", "Dance": "dance", "Horse": "horse-gallop"}
 
 
 def run(cmd):
@@ -25,19 +27,8 @@ def run(cmd):
 
 
 def points(reference):
-    out = []
-    header = None
-    for line in open(os.path.join(reference, "paper-table1.tsv")):
-        if line.startswith("#") or not line.strip():
-            continue
-        cells = line.rstrip("\n").split("\t")
-        if header is None:
-            header = cells
-            continue
-        row = dict(zip(header, cells))
-        if row["dataset"] in NAMES:
-            out.append((NAMES[row["dataset"]], row["kg_error_pct"], float(row["Ke_S2"])))
-    return out
+    return [(NAMES[r["dataset"]], r["kg_error_pct"], float(r["Ke_S2"]))
+            for r in read_tsv(os.path.join(reference, "paper-table1.tsv")) if r["dataset"] in NAMES]
 
 
 def measure(dmc, args, src, err, tmp):
@@ -75,7 +66,7 @@ def main():
                     sys.exit(f"{vname}: {name} at {err}: KG {m['kg_error_pct']} above the target")
                 cells.append(m)
             rows.append((name, err, paper, cells))
-            print(name, err, " ".join(f"{v[0]}={c['codec_bytes']}({c['codec_bpfv'] / paper:.3f})"
+            print(name, err, " ".join(f"{v[0]}={c['codec_bytes']}({c['codec_bpfv'] / paper:.4f})"
                                       for v, c in zip(variants, cells)), flush=True)
     os.makedirs(os.path.dirname(a.out), exist_ok=True)
     with open(a.out, "w") as f:
