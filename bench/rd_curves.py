@@ -56,21 +56,29 @@ def dmc_curve(dmc, src, errors, tmp, name, label):
     return pts
 
 
+def paper_marks(ax, r):
+    ax.plot([e for e, _ in r["paper"]], [b for _, b in r["paper"]], "k*", markersize=11, label="Vasa 2011, K_e/S2")
+    ax.plot([e for e, _ in r["paper"]], [0.85 * b for _, b in r["paper"]], "k_", markersize=14, mew=2,
+            label="0.85 x Vasa 2011")
+
+
+def finish_axes(ax, ylabel, title, legend_size):
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=legend_size)
+
+
 def plot_before_after(plt, name, r, path):
     """dmc's codec bytes only, before and after, against the paper's points:
     the scale at which a change of a few per cent shows."""
     fig, (ax, ax2) = plt.subplots(2, 1, figsize=(6.4, 6.0), sharex=True, gridspec_kw={"height_ratios": [3, 1.3]})
     ax.plot([p["kg"] for p in r["before"]], [p["codec_bpfv"] for p in r["before"]], "o:", color="C7", label="before")
     ax.plot([p["kg"] for p in r["dmc"]], [p["codec_bpfv"] for p in r["dmc"]], "o-", color="C3", label="after")
-    ax.plot([e for e, _ in r["paper"]], [b for _, b in r["paper"]], "k*", markersize=11, label="Vasa 2011, K_e/S2")
-    ax.plot([e for e, _ in r["paper"]], [0.85 * b for _, b in r["paper"]], "k_", markersize=14, mew=2,
-            label="0.85 x Vasa 2011")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_ylabel("codec bits per frame and vertex")
-    ax.set_title(f"{name}: dmc streams + Draco buffer, before and after")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    paper_marks(ax, r)
+    finish_axes(ax, "codec bits per frame and vertex", f"{name}: dmc streams + Draco buffer, before and after", 8)
     ax2.plot([p["kg"] for p in r["dmc"]],
              [p["codec_bytes"] / q["codec_bytes"] for p, q in zip(r["dmc"], r["before"])], "o-", color="C3")
     ax2.axhline(1.0, color="k", lw=0.8)
@@ -112,16 +120,9 @@ def plot_all(results, out):
             ax.plot([g["kg"] for g in r["gltfpack"]], [g["bpfv"] for g in r["gltfpack"]], "s--", label="gltfpack -cc")
             ax.plot([g["kg"] for g in r["gltfpack"]], [g["brotli_bpfv"] for g in r["gltfpack"]], "^--",
                     label="gltfpack -cc + brotli -q 11")
-            ax.plot([e for e, _ in r["paper"]], [b for _, b in r["paper"]], "k*", markersize=11, label="Vasa 2011, K_e/S2")
-            ax.plot([e for e, _ in r["paper"]], [0.85 * b for _, b in r["paper"]], "k_", markersize=14, mew=2,
-                    label="0.85 x Vasa 2011")
-            ax.set_xscale("log")
-            ax.set_yscale("log")
+            paper_marks(ax, r)
             ax.set_xlabel("KG error (%)")
-            ax.set_ylabel("rate (bits per frame and vertex)")
-            ax.set_title(f"{name}: rate-distortion")
-            ax.grid(True, which="both", alpha=0.3)
-            ax.legend(fontsize=7)
+            finish_axes(ax, "rate (bits per frame and vertex)", f"{name}: rate-distortion", 7)
             fig.tight_layout()
             fig.savefig(os.path.join(out, f"rd-{name}.png"), dpi=110)
             plt.close(fig)

@@ -239,9 +239,11 @@ export class DMCMeshMorphCompression {
       const stat = this._stat(meshIndex, primIndex, semantic, V, triangles, T, chunks, T * V * 12);
       const t0 = performance.now();
       const onTime = (t, w, st) => { stat.decodeMs += t; stat.worker = w; stat.stages = stat.stages || st; };
-      // One stream: its output is the array (a copy would hold the targets twice).
-      let data = chunks.length === 1 ? await this.decoder.decodeAsync(chunks[0].stream, triangles, base, onTime) : null;
-      if (!data) {
+      let data;
+      if (chunks.length === 1) {
+        // One stream: its output is the array (a copy would hold the targets twice).
+        data = await this.decoder.decodeAsync(chunks[0].stream, triangles, base, onTime);
+      } else {
         data = new Float32Array(T * V * 3);
         for (const { stream, first } of chunks) data.set(await this.decoder.decodeAsync(stream, triangles, base, onTime), first * V * 3);
       }

@@ -56,6 +56,13 @@ enum class RateMode { kErrorTarget, kFixed, kMaxError };
 // Draco path encodes once to choose Draco's precision, then for real).
 struct EncodePlan;
 
+// Above this many target floats (T x V x 3, 256 MB) the encoders price no
+// alternatives (basis steps here; Draco precisions and the two ways of
+// coding a frame sequence's targets in the glTF layer): at 3 x 10^8 floats
+// (10^6 vertices, 100 frames) the pricing doubled the encode time and added
+// a gigabyte, for the 1 to 4 % it may save.
+constexpr size_t kPricedFloats = size_t(1) << 26;
+
 struct EncodeOptions {
   RateMode mode = RateMode::kErrorTarget;
   double error_pct = 0.05;   // KG error target (Eq. 16), percent
@@ -69,7 +76,7 @@ struct EncodeOptions {
   // rate-distortion balance point (1 = equal slopes).
   double basis_precision = 1.0;
   // With an error target, also price coarser basis steps (1.5 and 2.25
-  // times) at the chosen N and keep the cheapest.
+  // times) at the chosen N and keep the cheapest (up to kPricedFloats).
   bool choose_basis_precision = true;
   // Strength of rate-distortion optimised quantisation of the features
   // (0: plain rounding; 1: the high-rate balance of bits and error).
@@ -105,7 +112,6 @@ struct EncodeStats {
   uint32_t chunks = 1;  // streams the targets were split into (glTF layer)
   std::shared_ptr<const EncodePlan> plan;  // for EncodeOptions::reuse_plan
   std::vector<double> plan_bits;           // for EncodeOptions::plan_base_errors
-  double basis_precision = 0;              // the basis precision used
 };
 
 // Encodes |prim|. On success |stream| holds a complete dmc stream that

@@ -229,7 +229,8 @@ Choice search(const Problem& pr, const Pca& pca, const EncodeOptions& o, double 
   for (const Choice& c : seen)
     if (c.bits <= best.bits * (1 + kEqualSize) && c.n < pick.n) pick = c;
   pick.precision = o.basis_precision;
-  if (o.choose_basis_precision) choose_precision(pr, pca, o, budget_sq, coef, ncoef, &pick);
+  if (o.choose_basis_precision && size_t(pr.T) * pr.V * 3 <= kPricedFloats)
+    choose_precision(pr, pca, o, budget_sq, coef, ncoef, &pick);
   return pick;
 }
 
@@ -297,7 +298,6 @@ int finest_q8(const Problem& pr, const Pca& pca) {
   return top > 0 ? std::min(kMaxQ8, int(std::floor(256 * std::log2(pr.mean_edge * std::exp2(23.0) / top)))) : kMaxQ8;
 }
 
-// Settles k (and N if need be) on the exact decoded error. The error above
 // Estimated stream bits for each of o.plan_base_errors: the budget loses
 // that error in every frame, N grows where truncation then leaves too little
 // room, and the step is chosen for the rest.
@@ -307,20 +307,24 @@ std::vector<double> bits_for_base_errors(const Problem& pr, const Pca& pca, cons
   const size_t count = o.plan_base_errors.size();
   std::vector<double> budget(count), out(count, std::numeric_limits<double>::infinity());
   std::vector<uint32_t> n(count, n_plan);
+  std::vector<size_t> reachable;
   uint32_t ncoef = 0;
   for (size_t i = 0; i < count; ++i) {
     budget[i] = budget_sq - (double(pr.T) + 1) * o.plan_base_errors[i];
     while (n[i] < nmax && pr.base_err_sq + pca.truncation_sq(n[i]) > 0.9 * budget[i]) ++n[i];
-    if (budget[i] > pr.base_err_sq + pca.truncation_sq(n[i])) ncoef = std::max(ncoef, n[i]);
+    if (budget[i] > pr.base_err_sq + pca.truncation_sq(n[i])) {
+      reachable.push_back(i);
+      ncoef = std::max(ncoef, n[i]);
+    }
   }
-  if (ncoef == 0) return out;
+  if (reachable.empty()) return out;
   const std::vector<double> coef = pca_coefficients(pca, pr.disp.data(), pr.V, ncoef);
   std::atomic<size_t> next{0};
   std::vector<std::thread> pool;
-  for (int w = 0; w < std::max(1, std::min<int>(pr.threads, int(count))); ++w)
+  for (int w = 0; w < std::max(1, std::min<int>(pr.threads, int(reachable.size()))); ++w)
     pool.emplace_back([&] {
-      for (size_t i; (i = next++) < count;) {
-        if (!(budget[i] > pr.base_err_sq + pca.truncation_sq(n[i]))) continue;
+      for (size_t k; (k = next++) < reachable.size();) {
+        const size_t i = reachable[k];
         int q8 = q8_for_budget(pr, pca, coef, ncoef, n[i], budget[i], o.basis_precision);
         out[i] = estimate_bits(pr, pca, coef, ncoef, n[i], q8, o);
       }
@@ -329,6 +333,7 @@ std::vector<double> bits_for_base_errors(const Problem& pr, const Pca& pca, cons
   return out;
 }
 
+// Settles k (and N if need be) on the exact decoded error. The error above
 // what quantisation cannot remove (base, truncation) scales as Q^2, so each
 // step aims at the budget on that model; the smallest stream that meets the
 // budget wins.
@@ -633,7 +638,6 @@ Status encode_morph(const MorphPrimitive& prim, const EncodeOptions& o, std::vec
     s.seconds_search = seconds_since(t1);
     EncodeOptions chosen = o;
     chosen.basis_precision = c.precision;
-    s.basis_precision = c.precision;
     if (o.plan_only) {
       s.vertex_count = pr.V;
       s.target_count = pr.T;

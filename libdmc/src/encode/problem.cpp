@@ -49,10 +49,10 @@ void set_up(const MorphPrimitive& p, int threads, Problem* pr) {
   pr->src_base = p.base.data();
   pr->src_targets = p.targets.data();
   pr->src_dbase = dbase.data();
-  pr->disp.resize(size_t(T) * V * 3);
   if (p.keep_displacements) {
     pr->disp = p.targets;
   } else {
+    pr->disp.resize(size_t(T) * V * 3);
     for (uint32_t t = 0; t < T; ++t)
       for (size_t i = 0; i < size_t(V) * 3; ++i) {
         size_t k = size_t(t) * V * 3 + i;

@@ -394,30 +394,35 @@ BaseMesh with_integer_weights(const BaseMesh& in, int bits) {
   return out;
 }
 
-}  // namespace
-
-Status draco_size(const BaseMesh& original, const DracoSettings& s, size_t* bytes) {
-  const BaseMesh in = with_integer_weights(original, s.weight_bits);
-  if (!(position_range(in) < 1e38)) return Status::Error("positions span more than Draco can quantise; use --base raw");
-  BuiltMesh mesh;
-  build(in, false, &mesh);
-  std::vector<uint8_t> out;
-  Status st = encode_built(mesh, in, s, &out);
-  *bytes = out.size();
-  return st;
-}
-
-Status encode_draco(const BaseMesh& original, const DracoSettings& s, DracoResult* out) {
+// The checked input (|in|, weights as integers), its Draco mesh and bytes.
+Status encode_checked(const BaseMesh& original, const DracoSettings& s, BaseMesh* in, BuiltMesh* mesh,
+                      std::vector<uint8_t>* bytes) {
   // Draco quantises over bounding boxes in float32: NaN, infinity or a box
   // wider than float's range crashes it.
   for (const VertexAttribute& a : original.attributes)
     for (double v : a.values)
       if (!std::isfinite(v)) return Status::Error(a.semantic + " contains NaN or infinity");
-  const BaseMesh in = with_integer_weights(original, s.weight_bits);
-  if (!(position_range(in) < 1e38)) return Status::Error("positions span more than Draco can quantise; use --base raw");
+  *in = with_integer_weights(original, s.weight_bits);
+  if (!(position_range(*in) < 1e38)) return Status::Error("positions span more than Draco can quantise; use --base raw");
+  build(*in, false, mesh);
+  return encode_built(*mesh, *in, s, bytes);
+}
+
+}  // namespace
+
+Status draco_size(const BaseMesh& original, const DracoSettings& s, size_t* bytes) {
+  BaseMesh in;
+  BuiltMesh mesh;
+  std::vector<uint8_t> out;
+  Status st = encode_checked(original, s, &in, &mesh, &out);
+  *bytes = out.size();
+  return st;
+}
+
+Status encode_draco(const BaseMesh& original, const DracoSettings& s, DracoResult* out) {
+  BaseMesh in;
   BuiltMesh final_mesh;
-  build(in, false, &final_mesh);
-  Status st = encode_built(final_mesh, in, s, &out->bytes);
+  Status st = encode_checked(original, s, &in, &final_mesh, &out->bytes);
   if (!st.ok) return st;
   Json ids = Json::object();
   for (size_t i = 0; i < in.attributes.size(); ++i)

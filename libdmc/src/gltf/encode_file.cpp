@@ -96,16 +96,9 @@ double base_step(const EncodeStats& plan, double scale) {
   return scale * plan.quant_step * std::sqrt(n / (3 * f)) / 3;
 }
 
-// Above this many target floats (256 MB) the encoder keeps to one way of
-// coding the targets, the balanced Draco step and the balanced basis
-// precision: a second final encode with a second decoded copy, and pricing
-// Draco candidates and basis steps, doubled the encode time and added a
-// gigabyte at 3 x 10^8 floats (10^6 vertices, 100 frames), for the 1 to 4 %
-// they may save.
-constexpr size_t kPricedFloats = size_t(1) << 26;
-
 // Whether a frame sequence's Draco precision and way of coding its targets
-// are chosen by pricing (encode_sequence, balanced_draco_bits).
+// are chosen by pricing (encode_sequence, balanced_draco_bits; above
+// kPricedFloats they are not).
 bool priced(const MorphPrimitive& mp, const EncodeOptions& codec) {
   return codec.mode == RateMode::kErrorTarget && size_t(mp.target_count()) * mp.vertex_count * 3 <= kPricedFloats;
 }
@@ -564,18 +557,21 @@ int bounded_draco_bits(const BaseMesh& base, const FileOptions& o) {
   return bits;
 }
 
+// The squared error of one frame's base under Draco's |bits| of position
+// quantisation: V vertices, each axis uniform within a step of the range.
+double base_error_sq(const BaseMesh& base, uint32_t V, int bits) {
+  const double step = position_range(base) / (std::exp2(bits) - 1);
+  return double(V) * step * step / 4;
+}
+
 // Position bits worth trying: from the coarsest whose error leaves the
 // stream half the budget, seven in all (Draco costs about 3 bits per vertex
 // per bit, so the best lies within a few bits of that floor).
 std::vector<int> candidate_bits(const MorphPrimitive& mp, const BaseMesh& base, double error_pct) {
-  const double range = position_range(base), V = mp.vertex_count, F = double(mp.target_count()) + 1;
+  const double F = double(mp.target_count()) + 1;
   const double budget = std::pow(error_pct / 100, 2) * frame_energy(mp);
   int lo = 4;
-  while (lo < 24) {
-    double step = range / (std::exp2(lo) - 1);
-    if (F * V * step * step / 4 <= budget / 2) break;
-    ++lo;
-  }
+  while (lo < 24 && F * base_error_sq(base, mp.vertex_count, lo) > budget / 2) ++lo;
   std::vector<int> bits;
   for (int b = lo; b <= std::min(24, lo + 6); ++b) bits.push_back(b);
   return bits;
@@ -613,7 +609,6 @@ Status balanced_draco_bits(Job& job, const MorphPrimitive& mp, const BaseMesh& b
   EncodeOptions plan_options = o.codec;
   plan_options.plan_only = true;
   plan_options.progress = job.progress_in(share, 0.0, 0.5);
-  plan_options.choose_basis_precision &= priced(mp, o.codec);
   const uint32_t T = mp.target_count();
   std::vector<uint32_t> bounds = chunk_bounds(T, o.max_chunk_frames);
   MorphPrimitive first = bounds.size() > 2 ? slice(mp, 0, bounds[1]) : MorphPrimitive();
@@ -622,10 +617,7 @@ Status balanced_draco_bits(Job& job, const MorphPrimitive& mp, const BaseMesh& b
                                                            std::max(frame_energy(first), 1e-300));
   const bool search = priced(mp, o.codec);
   std::vector<int> tried = search ? candidate_bits(mp, base, o.codec.error_pct) : std::vector<int>();
-  for (int b : tried) {
-    double step = position_range(base) / (std::exp2(b) - 1);
-    plan_options.plan_base_errors.push_back(double(mp.vertex_count) * step * step / 4);
-  }
+  for (int b : tried) plan_options.plan_base_errors.push_back(base_error_sq(base, mp.vertex_count, b));
   std::vector<uint8_t> none;
   EncodeStats ps;
   Status st = encode_morph(bounds.size() > 2 ? first : mp, plan_options, &none, &ps);
@@ -639,11 +631,7 @@ Status balanced_draco_bits(Job& job, const MorphPrimitive& mp, const BaseMesh& b
     // the whole budget: keep it within a third of it.
     if (o.codec.mode == RateMode::kErrorTarget) {
       const double budget = std::pow(o.codec.error_pct / 100, 2) * frame_energy(mp);
-      while (*bits < 24) {
-        double step = position_range(base) / (std::exp2(*bits) - 1);
-        if (double(mp.vertex_count) * step * step / 4 <= budget / 3) break;
-        ++*bits;
-      }
+      while (*bits < 24 && base_error_sq(base, mp.vertex_count, *bits) > budget / 3) ++*bits;
     }
     return Status::Ok();
   }
@@ -913,7 +901,6 @@ Status encode_primitive(Job& job, int m, int p) {
   std::vector<std::vector<uint8_t>> streams;
   std::vector<float> decoded;
   EncodeOptions final_options = o.codec;
-  final_options.choose_basis_precision &= priced(mp, o.codec);
   final_options.progress = job.progress_in(share, plan ? 0.5 : 0.0, 1.0);
   if (bounded) {
     rep.target_bound = target_bounds(rep.kind, rep.target_extent, o, rep.base_max_error,
